@@ -1,0 +1,1 @@
+"""avil model: data loading, the AVIL network, training and evaluation."""

@@ -1,0 +1,1 @@
+"""avil labeler: bowl boxes over recorded frames, masks and exports."""
