@@ -89,6 +89,12 @@ class Recording:
         """Frame count times the camera period."""
         return len(self) / self.camera_hz
 
+    def message_counts(self) -> dict[str, int]:
+        """Messages per topic, from the MCAP statistics record."""
+        summary = self._index.summary
+        counts = {} if summary.statistics is None else summary.statistics.channel_message_counts
+        return {channel.topic: counts.get(channel.id, 0) for channel in summary.channels.values()}
+
     def __len__(self) -> int:
         return int(self._index.frame_times_ns.size)
 

@@ -42,6 +42,9 @@ from collector.recording_metadata import (
 )
 from collector.recording_types import BowlBoxPx, FoodState, Outcome, SpoonTipPose
 
+DEFAULT_COMPRESSION = CompressionType.NONE
+"""JPEG payloads barely compress; uncompressed chunks write and read fastest."""
+
 
 @dataclass(frozen=True)
 class EpisodeWriterConfig:
@@ -57,7 +60,7 @@ class EpisodeWriterConfig:
     jpeg_quality: int = 90  # 0-100, OpenCV's scale
     calibration_period_s: float = 1.0  # the calibration is repeated this often (sim time)
     max_chunk_duration_s: float = 0.25  # a chunk is closed after this much sim time at most
-    compression: CompressionType = CompressionType.NONE  # JPEG payloads barely compress
+    compression: CompressionType = DEFAULT_COMPRESSION
     log_time_start_ns: int = field(default_factory=time.time_ns)  # log time of frame 0
 
 
@@ -203,7 +206,7 @@ class EpisodeWriter:
         os.fsync(self._file.fileno())
         self.partial_path.rename(self.final_path)
         self._file.close()
-        _fsync_folder(self.config.folder)
+        fsync_folder(self.config.folder)
         self._closed = True
         return self.final_path
 
@@ -222,7 +225,7 @@ class EpisodeWriter:
         )
 
 
-def _fsync_folder(folder: Path) -> None:
+def fsync_folder(folder: Path) -> None:
     descriptor = os.open(folder, os.O_RDONLY)
     try:
         os.fsync(descriptor)
