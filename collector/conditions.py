@@ -37,7 +37,7 @@ class FoodSpec:
     friction: tuple[float, float, float]  # sliding, torsional, rolling
     condim: int  # 1: frictionless (flows), 3: sliding friction, 4+: torsion too
     solref: tuple[float, float]  # contact time constant (s), damping ratio: softness
-    solimp: tuple[float, float, float]
+    solimp: tuple[float, float, float, float, float]  # dmin, dmax, width, midpoint, power
     fill_depth_m: float  # target depth of the food layer in the bowl
     max_pieces: int  # cap that keeps physics + rendering real-time on 2 cores
     rgba: tuple[float, float, float, float]
@@ -47,20 +47,44 @@ BOWLS: dict[str, BowlSpec] = {
     spec.name: spec
     for spec in (
         BowlSpec(
-            "TG", "transparent glass bowl, 15 cm across", 0.070, 0.045, 0.052, 0.004,
-            (0.80, 0.90, 0.95, 0.28), transparent=True,
+            "TG",
+            "transparent glass bowl, 15 cm across",
+            0.070,
+            0.045,
+            0.052,
+            0.004,
+            (0.80, 0.90, 0.95, 0.28),
+            transparent=True,
         ),
         BowlSpec(
-            "PS", "small light-blue plastic bowl, 12 cm across", 0.056, 0.038, 0.045, 0.003,
-            (0.55, 0.78, 0.95, 1.0), transparent=False,
+            "PS",
+            "small light-blue plastic bowl, 12 cm across",
+            0.056,
+            0.038,
+            0.045,
+            0.003,
+            (0.55, 0.78, 0.95, 1.0),
+            transparent=False,
         ),
         BowlSpec(
-            "PM", "medium white plastic bowl, 14 cm across", 0.066, 0.044, 0.050, 0.003,
-            (0.93, 0.93, 0.91, 1.0), transparent=False,
+            "PM",
+            "medium white plastic bowl, 14 cm across",
+            0.066,
+            0.044,
+            0.050,
+            0.003,
+            (0.93, 0.93, 0.91, 1.0),
+            transparent=False,
         ),
         BowlSpec(
-            "PL", "large cyan plastic bowl, 18 cm across", 0.086, 0.056, 0.056, 0.003,
-            (0.10, 0.75, 0.80, 1.0), transparent=False,
+            "PL",
+            "large cyan plastic bowl, 18 cm across",
+            0.086,
+            0.056,
+            0.056,
+            0.003,
+            (0.10, 0.75, 0.80, 1.0),
+            transparent=False,
         ),
     )
 }
@@ -69,22 +93,43 @@ FOODS: dict[str, FoodSpec] = {
     spec.name: spec
     for spec in (
         FoodSpec(
-            "granular", "cereal-like rigid pieces that roll little and pile up",
-            piece_radius_m=0.005, piece_mass_kg=0.0004, friction=(0.8, 0.005, 0.0001),
-            condim=3, solref=(0.02, 1.0), solimp=(0.9, 0.95, 0.001),
-            fill_depth_m=0.022, max_pieces=170, rgba=(0.86, 0.62, 0.28, 1.0),
+            "granular",
+            "cereal-like rigid pieces that roll little and pile up",
+            piece_radius_m=0.005,
+            piece_mass_kg=0.0004,
+            friction=(0.8, 0.005, 0.0001),
+            condim=3,
+            solref=(0.02, 1.0),
+            solimp=(0.9, 0.95, 0.001, 0.5, 2.0),
+            fill_depth_m=0.022,
+            max_pieces=170,
+            rgba=(0.86, 0.62, 0.28, 1.0),
         ),
         FoodSpec(
-            "liquid", "small frictionless droplets that flow, slosh and level out",
-            piece_radius_m=0.0042, piece_mass_kg=0.0003, friction=(0.01, 0.0, 0.0),
-            condim=1, solref=(0.02, 1.0), solimp=(0.9, 0.95, 0.001),
-            fill_depth_m=0.020, max_pieces=220, rgba=(0.35, 0.60, 0.95, 0.75),
+            "liquid",
+            "small frictionless droplets that flow, slosh and level out",
+            piece_radius_m=0.0042,
+            piece_mass_kg=0.0003,
+            friction=(0.01, 0.0, 0.0),
+            condim=1,
+            solref=(0.02, 1.0),
+            solimp=(0.9, 0.95, 0.001, 0.5, 2.0),
+            fill_depth_m=0.020,
+            max_pieces=220,
+            rgba=(0.35, 0.60, 0.95, 0.75),
         ),
         FoodSpec(
-            "semi-solid", "soft jelly cubes that squash on contact and stick together",
-            piece_radius_m=0.010, piece_mass_kg=0.0045, friction=(1.0, 0.01, 0.001),
-            condim=3, solref=(0.03, 0.6), solimp=(0.5, 0.9, 0.004),
-            fill_depth_m=0.030, max_pieces=45, rgba=(0.90, 0.20, 0.35, 0.85),
+            "semi-solid",
+            "soft jelly cubes that squash on contact and stick together",
+            piece_radius_m=0.010,
+            piece_mass_kg=0.0045,
+            friction=(1.0, 0.01, 0.001),
+            condim=3,
+            solref=(0.03, 0.6),
+            solimp=(0.5, 0.9, 0.004, 0.5, 2.0),
+            fill_depth_m=0.030,
+            max_pieces=45,
+            rgba=(0.90, 0.20, 0.35, 0.85),
         ),
     )
 }

@@ -30,8 +30,8 @@ class CameraConfig:
     width_px: int = 320
     height_px: int = 240
     fovy_deg: float = 42.5  # D435 colour vertical field of view
-    pos_m: tuple[float, float, float] = (0.05, 1.30, 0.62)  # world frame
-    target_m: tuple[float, float, float] = (0.05, 0.33, 0.0)  # point the optical axis meets
+    pos_m: tuple[float, float, float] = (0.08, 1.26, 0.70)  # world frame
+    target_m: tuple[float, float, float] = (0.07, 0.30, 0.06)  # point the optical axis meets
 
 
 @dataclass(frozen=True)
@@ -90,4 +90,6 @@ class SceneConfig:
 
 
 def _tuples(values: dict[str, Any]) -> dict[str, Any]:
-    return {key: tuple(value) if isinstance(value, list) else value for key, value in values.items()}
+    return {
+        key: tuple(value) if isinstance(value, list) else value for key, value in values.items()
+    }

@@ -1,0 +1,50 @@
+"""Offscreen rendering of the scene camera on the CPU (EGL or OSMesa, see `render_backend`)."""
+
+from __future__ import annotations
+
+import mujoco
+import numpy as np
+
+from collector.scene import Scene
+
+_FAST_FLAGS_OFF = (
+    mujoco.mjtRndFlag.mjRND_SHADOW,
+    mujoco.mjtRndFlag.mjRND_REFLECTION,
+    mujoco.mjtRndFlag.mjRND_SKYBOX,
+)
+
+
+class SceneCamera:
+    """Renders the scene camera as RGB or as a per-pixel geom-id segmentation."""
+
+    def __init__(self, scene: Scene) -> None:
+        self.scene = scene
+        camera = scene.config.camera
+        self._renderer = mujoco.Renderer(scene.model, camera.height_px, camera.width_px)
+        for flag in _FAST_FLAGS_OFF:
+            self._renderer.scene.flags[flag] = False
+
+    def render_rgb(self, data: mujoco.MjData) -> np.ndarray:
+        """(H, W, 3) uint8 image of the scene camera."""
+        self._renderer.disable_segmentation_rendering()
+        self._renderer.update_scene(data, camera=self.scene.camera_id)
+        return self._renderer.render()
+
+    def render_geom_ids(self, data: mujoco.MjData) -> np.ndarray:
+        """(H, W) int array: the id of the geom seen at each pixel, -1 for background."""
+        self._renderer.enable_segmentation_rendering()
+        self._renderer.update_scene(data, camera=self.scene.camera_id)
+        segmentation = self._renderer.render()
+        self._renderer.disable_segmentation_rendering()
+        ids = segmentation[:, :, 0].astype(int)
+        ids[segmentation[:, :, 1] != int(mujoco.mjtObj.mjOBJ_GEOM)] = -1
+        return ids
+
+    def close(self) -> None:
+        self._renderer.close()
+
+    def __enter__(self) -> SceneCamera:
+        return self
+
+    def __exit__(self, *_exc: object) -> None:
+        self.close()

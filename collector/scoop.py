@@ -1,0 +1,169 @@
+"""A scripted scoop: eased cup-pose waypoints through the bowl, followed with IK.
+
+The motion that lifted food in the field-note trials: stop above the bowl, descend with
+the cup pitched tip-down, drag along the floor towards the robot while flattening the
+pitch, tilt the cup up near the wall, lift well above the rim and hold still.
+
+Frames: the drag direction `d` is horizontal, from the bowl centre towards the robot base;
+a cup pitch p (rad, positive tip-down) gives the cup frame y = cos p d - sin p z_world and
+z = sin p d + cos p z_world. Waypoints place the cup-centre site.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+
+from collector.bowl import floor_thickness_m, inner_radius_m, rim_height_m
+from collector.ik import SpoonIK
+from collector.scene import Scene
+from collector.sim import FeedingSim
+
+
+@dataclass(frozen=True)
+class ScoopParams:
+    """One scoop's shape and timing; the expert varies these per episode."""
+
+    entry_pitch_rad: float = np.deg2rad(40.0)
+    drag_end_pitch_rad: float = np.deg2rad(10.0)
+    lift_pitch_rad: float = np.deg2rad(-12.0)  # tip up while lifting keeps the food in
+    approach_height_above_rim_m: float = 0.06
+    floor_clearance_m: float = -0.003  # below the floor: the servo presses the cup on it
+    wall_margin_m: float = 0.004
+    lift_height_above_rim_m: float = 0.10
+    lateral_offset_m: float = 0.0  # drag line shifted sideways from the bowl centre
+    heading_offset_rad: float = 0.0  # drag direction turned from "towards the robot"
+    approach_s: float = 2.0
+    descend_s: float = 1.0
+    drag_s: float = 1.6
+    tilt_s: float = 0.6
+    lift_s: float = 1.4
+    hold_s: float = 2.0
+
+
+@dataclass(frozen=True)
+class Waypoint:
+    """Cup-centre pose to reach at `time_s` from the start of the scoop."""
+
+    time_s: float
+    pos_m: np.ndarray
+    pitch_rad: float
+
+
+def cup_rotation(direction_xy: np.ndarray, pitch_rad: float) -> np.ndarray:
+    """3x3 world rotation of the cup frame for a horizontal drag direction and a pitch."""
+    d = np.array([direction_xy[0], direction_xy[1], 0.0])
+    d /= np.linalg.norm(d)
+    up = np.array([0.0, 0.0, 1.0])
+    cup_y = np.cos(pitch_rad) * d - np.sin(pitch_rad) * up
+    cup_z = np.sin(pitch_rad) * d + np.cos(pitch_rad) * up
+    return np.column_stack([np.cross(cup_y, cup_z), cup_y, cup_z])
+
+
+def drag_direction(scene: Scene, params: ScoopParams) -> np.ndarray:
+    """Horizontal unit vector from the bowl centre towards the robot base, turned by the
+    heading offset."""
+    towards_robot = -scene.bowl_xy_m / np.linalg.norm(scene.bowl_xy_m)
+    cos, sin = np.cos(params.heading_offset_rad), np.sin(params.heading_offset_rad)
+    return np.array(
+        [
+            cos * towards_robot[0] - sin * towards_robot[1],
+            sin * towards_robot[0] + cos * towards_robot[1],
+        ]
+    )
+
+
+def scoop_waypoints(scene: Scene, params: ScoopParams) -> list[Waypoint]:
+    """Waypoints of the whole scoop for the scene's bowl, from above it to the hold."""
+    bowl, spoon = scene.bowl, scene.spoon
+    d = drag_direction(scene, params)
+    lateral = np.array([-d[1], d[0]]) * params.lateral_offset_m
+    floor_z = floor_thickness_m(bowl)
+    rim_z = rim_height_m(bowl)
+    half_length = spoon.cup_length_m / 2
+
+    def low_z(pitch_rad: float) -> float:
+        return (
+            floor_z
+            + params.floor_clearance_m
+            + spoon.floor_thickness_m
+            + half_length * abs(np.sin(pitch_rad))
+        )
+
+    reach_m = float(inner_radius_m(bowl, floor_z + 0.01)) - half_length - params.wall_margin_m
+    start_s, end_s = -reach_m, reach_m
+
+    def at(s_m: float, z_m: float) -> np.ndarray:
+        xy = scene.bowl_xy_m + lateral + d * s_m
+        return np.array([xy[0], xy[1], z_m])
+
+    lift_s_m = end_s + 0.5 * (bowl.top_radius_m - bowl.floor_radius_m)
+    timeline = [
+        (
+            params.approach_s,
+            at(start_s, rim_z + params.approach_height_above_rim_m),
+            params.entry_pitch_rad,
+        ),
+        (params.descend_s, at(start_s, low_z(params.entry_pitch_rad)), params.entry_pitch_rad),
+        (params.drag_s, at(end_s, low_z(params.drag_end_pitch_rad)), params.drag_end_pitch_rad),
+        (params.tilt_s, at(end_s, low_z(params.lift_pitch_rad) + 0.006), params.lift_pitch_rad),
+        (
+            params.lift_s,
+            at(lift_s_m, rim_z + params.lift_height_above_rim_m),
+            params.lift_pitch_rad,
+        ),
+        (
+            params.hold_s,
+            at(lift_s_m, rim_z + params.lift_height_above_rim_m),
+            params.lift_pitch_rad,
+        ),
+    ]
+    waypoints, elapsed_s = [], 0.0
+    for duration_s, pos, pitch in timeline:
+        elapsed_s += duration_s
+        waypoints.append(Waypoint(elapsed_s, pos, pitch))
+    return waypoints
+
+
+def _smoothstep(fraction: float) -> float:
+    return fraction * fraction * (3.0 - 2.0 * fraction)
+
+
+def cup_pose_at(
+    waypoints: list[Waypoint], start: Waypoint, time_s: float
+) -> tuple[np.ndarray, float]:
+    """Eased interpolation between waypoints (position and pitch) at `time_s`."""
+    previous = start
+    for waypoint in waypoints:
+        if time_s <= waypoint.time_s:
+            span = max(waypoint.time_s - previous.time_s, 1e-9)
+            blend = _smoothstep(float(np.clip((time_s - previous.time_s) / span, 0.0, 1.0)))
+            pos = previous.pos_m + (waypoint.pos_m - previous.pos_m) * blend
+            return pos, previous.pitch_rad + (waypoint.pitch_rad - previous.pitch_rad) * blend
+        previous = waypoint
+    return waypoints[-1].pos_m, waypoints[-1].pitch_rad
+
+
+def run_scoop(
+    sim: FeedingSim,
+    ik: SpoonIK,
+    params: ScoopParams | None = None,
+    on_tick: Callable[[FeedingSim], None] | None = None,
+) -> None:
+    """Drive `sim` from its current pose through the scripted scoop and the hold."""
+    params = params or ScoopParams()
+    scene = sim.scene
+    waypoints = scoop_waypoints(scene, params)
+    start_pos, _ = ik.site_pose(sim.joint_targets_rad)
+    start = Waypoint(0.0, start_pos, params.entry_pitch_rad)
+    d = drag_direction(scene, params)
+    q_target = sim.joint_targets_rad
+    dt_s = sim.control_period_s
+    for tick in range(int(np.ceil(waypoints[-1].time_s / dt_s))):
+        pos, pitch = cup_pose_at(waypoints, start, (tick + 1) * dt_s)
+        q_target = ik.solve(q_target, pos, cup_rotation(d, pitch), dt_s)
+        sim.step(q_target)
+        if on_tick is not None:
+            on_tick(sim)
