@@ -1,8 +1,9 @@
 """`EpisodeWriter`: writes one episode to one MCAP file, crash-safely.
 
 The file is `<name>.partial.mcap` while it is written and becomes `<name>.mcap` only when it
-is closed cleanly (`close`, or leaving the `with` block, also through an exception,
-KeyboardInterrupt or `terminate_on_sigterm`). A kill -9 leaves the partial file, which
+is closed cleanly (`close`, or leaving the `with` block, also through an exception; with
+`collector.stop_signals.handle_stop_signals()` installed, Ctrl-C and SIGTERM wait for the
+frame being written and then leave the block that way). A kill -9 leaves the partial file, which
 `collector.recovery` turns into a recording of every complete chunk. Chunks are at most
 `contract.CHUNK_SIZE_BYTES` and at most `max_chunk_duration_s` of frames, and each finished
 chunk is handed to the OS at once, so a crash loses at most that much.
@@ -16,13 +17,10 @@ from __future__ import annotations
 import fcntl
 import math
 import os
-import signal
 import time
-from collections.abc import Iterator
-from contextlib import contextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
-from types import FrameType, TracebackType
+from types import TracebackType
 from typing import Any
 
 import numpy as np
@@ -41,6 +39,7 @@ from collector.recording_metadata import (
     utc_now_iso,
 )
 from collector.recording_types import BowlBoxPx, FoodState, Outcome, SpoonTipPose
+from collector.stop_signals import atomic_against_stop_signals
 
 DEFAULT_COMPRESSION = CompressionType.NONE
 """JPEG payloads barely compress; uncompressed chunks write and read fastest."""
@@ -170,22 +169,27 @@ class EpisodeWriter:
                 camera, log_time_ns
             )
             self._last_calibration_ns = log_time_ns
-        for topic, message in messages.items():
-            self._mcap.add_message(
-                channel_id=self._channel_ids[topic],
-                log_time=log_time_ns,
-                publish_time=log_time_ns,
-                data=message.SerializeToString(),
-                sequence=frame_index,
-            )
-        self._last_frame_index = frame_index
-        self.frame_count += 1
-        self._frames_in_chunk += 1
-        if self._frames_in_chunk >= self._frames_per_chunk:
-            self._mcap.flush()
-            self._frames_in_chunk = 0
-        else:
-            self._file.flush()
+        serialized = [
+            (self._channel_ids[topic], message.SerializeToString())
+            for topic, message in messages.items()
+        ]
+        with atomic_against_stop_signals():
+            for channel_id, data in serialized:
+                self._mcap.add_message(
+                    channel_id=channel_id,
+                    log_time=log_time_ns,
+                    publish_time=log_time_ns,
+                    data=data,
+                    sequence=frame_index,
+                )
+            self._last_frame_index = frame_index
+            self.frame_count += 1
+            self._frames_in_chunk += 1
+            if self._frames_in_chunk >= self._frames_per_chunk:
+                self._mcap.flush()
+                self._frames_in_chunk = 0
+            else:
+                self._file.flush()
         return log_time_ns
 
     def close(self, outcome: Outcome | None = None) -> Path:
@@ -198,16 +202,17 @@ class EpisodeWriter:
     def _finish(self, end_status: str, outcome: Outcome | None) -> Path:
         if self._closed:
             return self.final_path
-        self._mcap.add_metadata(
-            contract.METADATA_OUTCOME, outcome_record(end_status, self.frame_count, outcome)
-        )
-        self._mcap.finish()
-        self._file.flush()
-        os.fsync(self._file.fileno())
-        self.partial_path.rename(self.final_path)
-        self._file.close()
-        fsync_folder(self.config.folder)
-        self._closed = True
+        with atomic_against_stop_signals():
+            self._mcap.add_metadata(
+                contract.METADATA_OUTCOME, outcome_record(end_status, self.frame_count, outcome)
+            )
+            self._mcap.finish()
+            self._file.flush()
+            os.fsync(self._file.fileno())
+            self.partial_path.rename(self.final_path)
+            self._file.close()
+            fsync_folder(self.config.folder)
+            self._closed = True
         return self.final_path
 
     def __enter__(self) -> EpisodeWriter:
@@ -231,18 +236,3 @@ def fsync_folder(folder: Path) -> None:
         os.fsync(descriptor)
     finally:
         os.close(descriptor)
-
-
-@contextmanager
-def terminate_on_sigterm() -> Iterator[None]:
-    """Within the block, SIGTERM raises SystemExit(143) so `with EpisodeWriter(...)` blocks
-    close their files cleanly before the process exits. Main thread only (Python signals)."""
-
-    def exit_cleanly(signum: int, frame: FrameType | None) -> None:
-        raise SystemExit(128 + signum)
-
-    previous = signal.signal(signal.SIGTERM, exit_cleanly)
-    try:
-        yield
-    finally:
-        signal.signal(signal.SIGTERM, previous)

@@ -1,0 +1,137 @@
+"""Synthetic episodes for the recording tests: frames and ground truth made up from the index."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from mcap.writer import Writer as McapWriter
+from mcap_protobuf.schema import register_schema
+
+from collector import contract, recording_messages
+from collector.camera import CameraIntrinsics
+from collector.recording_metadata import EpisodeInfo, start_records
+from collector.recording_types import BowlBoxPx, FoodState, Outcome, SpoonTipPose
+from collector.recording_writer import EpisodeWriter, EpisodeWriterConfig
+from collector.scene_config import SceneConfig
+
+CAMERA_HZ = 30.0
+LOG_TIME_START_NS = 1_700_000_000_000_000_000
+SCENE = SceneConfig(bowl="PS", food="liquid", position="P2", seed=7)
+
+
+def camera(width_px: int = 320, height_px: int = 240) -> CameraIntrinsics:
+    return CameraIntrinsics(width_px, height_px, 300.5, 301.5, width_px / 2 - 0.5, height_px / 2)
+
+
+def gradient_rgb(index: int, width_px: int = 320, height_px: int = 240) -> np.ndarray:
+    """A colour gradient that moves with the frame index."""
+    y, x = np.mgrid[0:height_px, 0:width_px]
+    return np.stack(
+        [(x + 3 * index) % 256, (y + 5 * index) % 256, np.full_like(x, (7 * index) % 256)], -1
+    ).astype(np.uint8)
+
+
+def ground_truth(index: int) -> dict[str, Any]:
+    """write_frame keyword arguments besides rgb, different at every index; no bowl box at
+    every fifth frame."""
+    return {
+        "joint_positions_rad": np.linspace(-1.5, 1.5, 6) + 0.01 * index,
+        "bowl_box": None
+        if index % 5 == 4
+        else BowlBoxPx(10.5 + index, 20.25, 110.0 + index, 140.75, contract.BOWL_LABEL),
+        "spoon_tip": SpoonTipPose((0.1 * index, -0.2, 0.35), (0.0, 0.6, 0.0, 0.8)),
+        "food_state": FoodState(index % 50, 100 - index % 50, index // 3, 2),
+    }
+
+
+def writer_config(folder: Path, name: str = "episode", **overrides: Any) -> EpisodeWriterConfig:
+    values: dict[str, Any] = {
+        "folder": folder,
+        "name": name,
+        "operator": "expert:test",
+        "scene_config": SCENE.to_dict(),
+        "camera": camera(),
+        "camera_hz": CAMERA_HZ,
+        "log_time_start_ns": LOG_TIME_START_NS,
+    }
+    values.update(overrides)
+    return EpisodeWriterConfig(**values)
+
+
+def write_episode(
+    folder: Path,
+    name: str = "episode",
+    frame_indices: range | list[int] = range(12),
+    outcome: Outcome | None = None,
+    **overrides: Any,
+) -> Path:
+    """A closed recording of gradient frames; returns its path."""
+    config = writer_config(folder, name, **overrides)
+    with EpisodeWriter(config) as writer:
+        for index in frame_indices:
+            rgb = gradient_rgb(index, config.camera.width_px, config.camera.height_px)
+            writer.write_frame(index, rgb=rgb, **ground_truth(index))
+        return writer.close(outcome)
+
+
+def write_raw_mcap(
+    path: Path,
+    frame_count: int,
+    skip: set[tuple[str, int]] = frozenset(),
+    time_offsets_ns: dict[int, int] | None = None,
+    metadata_overrides: dict[str, dict[str, str]] | None = None,
+) -> Path:
+    """An MCAP file written without EpisodeWriter, to break the contract on purpose: `skip`
+    leaves out (topic, frame) messages, `time_offsets_ns` shifts frames off the cadence,
+    `metadata_overrides` replaces keys of the metadata records."""
+    info = EpisodeInfo(
+        operator="test",
+        scene_config=SCENE.to_dict(),
+        camera=camera(),
+        camera_hz=CAMERA_HZ,
+        control_hz=60.0,
+        log_time_start_ns=LOG_TIME_START_NS,
+        start_time_utc="2025-01-01T00:00:00.000+00:00",
+        software_version="test",
+    )
+    with open(path, "wb") as stream:
+        writer = McapWriter(stream, chunk_size=contract.CHUNK_SIZE_BYTES)
+        writer.start()
+        channels = {
+            topic: writer.register_channel(topic, "protobuf", register_schema(writer, cls))
+            for topic, cls in recording_messages.MESSAGE_CLASS_BY_TOPIC.items()
+        }
+        for name, record in start_records(info).items():
+            writer.add_metadata(name, {**record, **(metadata_overrides or {}).get(name, {})})
+        for index in range(frame_count):
+            log_time_ns = contract.frame_log_time_ns(LOG_TIME_START_NS, index, CAMERA_HZ)
+            log_time_ns += (time_offsets_ns or {}).get(index, 0)
+            for topic, message in _frame_messages(index, log_time_ns).items():
+                if (topic, index) not in skip:
+                    data = message.SerializeToString()
+                    writer.add_message(channels[topic], log_time_ns, data, log_time_ns)
+        writer.finish()
+    return path
+
+
+def _frame_messages(index: int, log_time_ns: int) -> dict[str, Any]:
+    truth = ground_truth(index)
+    jpeg = recording_messages.encode_jpeg(gradient_rgb(index), 90)
+    return {
+        contract.TOPIC_CAMERA_IMAGE: recording_messages.image_message(jpeg, log_time_ns),
+        contract.TOPIC_CAMERA_CALIBRATION: recording_messages.calibration_message(
+            camera(), log_time_ns
+        ),
+        contract.TOPIC_JOINT_STATES: recording_messages.joints_message(
+            truth["joint_positions_rad"], log_time_ns
+        ),
+        contract.TOPIC_BOWL_BOX: recording_messages.bowl_box_message(
+            truth["bowl_box"], log_time_ns
+        ),
+        contract.TOPIC_SPOON_TIP: recording_messages.spoon_tip_message(
+            truth["spoon_tip"], log_time_ns
+        ),
+        contract.TOPIC_FOOD_STATE: recording_messages.food_state_message(truth["food_state"]),
+    }
