@@ -77,8 +77,12 @@ def _listing_line(listing: RecordingListing) -> str:
         outcome = f"score {listing.outcome.effective_score:g}"
         if listing.outcome.score_override is not None:
             outcome += f" (override of {listing.outcome.score:g})"
+    elif listing.recovered:
+        outcome = "recovered"
+    elif listing.end_status == contract.END_STATUS_INTERRUPTED:
+        outcome = "interrupted"
     else:
-        outcome = "recovered" if listing.recovered else (listing.end_status or "unscored")
+        outcome = "unscored"
     return (
         f"{name:<32} {listing.bowl or '?':<4} {listing.food or '?':<10} "
         f"{listing.position or '?':<4} {listing.frame_count:>6} {listing.duration_s:>6.1f}  "

@@ -79,13 +79,15 @@ def write_episode(
 def write_raw_mcap(
     path: Path,
     frame_count: int,
-    skip: set[tuple[str, int]] = frozenset(),
+    skip: frozenset[tuple[str, int]] = frozenset(),
     time_offsets_ns: dict[int, int] | None = None,
     metadata_overrides: dict[str, dict[str, str]] | None = None,
+    foreign_schema_topic: str | None = None,
 ) -> Path:
     """An MCAP file written without EpisodeWriter, to break the contract on purpose: `skip`
     leaves out (topic, frame) messages, `time_offsets_ns` shifts frames off the cadence,
-    `metadata_overrides` replaces keys of the metadata records."""
+    `metadata_overrides` replaces keys of the metadata records, `foreign_schema_topic`
+    gets a ROS 2 schema instead of ours."""
     info = EpisodeInfo(
         operator="test",
         scene_config=SCENE.to_dict(),
@@ -102,7 +104,13 @@ def write_raw_mcap(
         channels = {
             topic: writer.register_channel(topic, "protobuf", register_schema(writer, cls))
             for topic, cls in recording_messages.MESSAGE_CLASS_BY_TOPIC.items()
+            if topic != foreign_schema_topic
         }
+        if foreign_schema_topic is not None:
+            schema_id = writer.register_schema("sensor_msgs/msg/CompressedImage", "ros2msg", b"")
+            channels[foreign_schema_topic] = writer.register_channel(
+                foreign_schema_topic, "cdr", schema_id
+            )
         for name, record in start_records(info).items():
             writer.add_metadata(name, {**record, **(metadata_overrides or {}).get(name, {})})
         for index in range(frame_count):
