@@ -194,7 +194,9 @@ def joints_from_message(message: JointStates) -> np.ndarray:
         raise ValueError(
             f"joint names {[joint.name for joint in message.joints]} are not the UR5e's"
         )
-    return np.array([by_name[name] for name in contract.JOINT_NAMES], dtype=np.float64)
+    positions_rad = np.array([by_name[name] for name in contract.JOINT_NAMES], dtype=np.float64)
+    positions_rad.flags.writeable = False  # readers cache frames; copy to modify
+    return positions_rad
 
 
 def bowl_box_from_message(message: ImageAnnotations) -> BowlBoxPx | None:

@@ -146,6 +146,11 @@ def parse_metadata(records: Mapping[str, Mapping[str, str]], path: Path) -> Reco
     if info.camera_hz <= 0:
         raise RecordingError(path, f"camera_hz must be > 0, got {info.camera_hz}")
     end = records.get(c.METADATA_OUTCOME)
+    end_status = None if end is None else field(c.METADATA_OUTCOME, c.KEY_END_STATUS)
+    if end_status is not None and end_status not in c.END_STATUSES:
+        raise RecordingError(
+            path, f"metadata {c.METADATA_OUTCOME}.{c.KEY_END_STATUS} = {end_status!r} is unknown"
+        )
     outcome = None
     if end is not None and c.KEY_SCORE in end:
         override = end.get(c.KEY_SCORE_OVERRIDE)
@@ -155,7 +160,7 @@ def parse_metadata(records: Mapping[str, Mapping[str, str]], path: Path) -> Reco
         )
     return RecordingMetadata(
         info=info,
-        end_status=None if end is None else field(c.METADATA_OUTCOME, c.KEY_END_STATUS),
+        end_status=end_status,
         recorded_frame_count=None
         if end is None
         else field(c.METADATA_OUTCOME, c.KEY_FRAME_COUNT, int),

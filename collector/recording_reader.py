@@ -55,7 +55,11 @@ class RecordedFrame:
 
 
 class Recording:
-    """An open recording; close it, or use it as a context manager."""
+    """An open recording; close it, or use it as a context manager.
+
+    One open file with one read position: not for sharing between threads, nor across a
+    fork (open one per DataLoader worker).
+    """
 
     def __init__(self, path: Path) -> None:
         self.path = path

@@ -13,6 +13,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 from pathlib import Path
 
+from google.protobuf.message import DecodeError
+from mcap.exceptions import McapError
 from mcap.reader import make_reader
 from mcap_protobuf.decoder import DecoderFactory
 
@@ -94,7 +96,7 @@ def _message_problems(recording: Recording) -> list[str]:
                         problems.append(f"{where}: calibration differs from the camera metadata")
                 if len(problems) >= 10:
                     return [*problems, "(stopped after 10 problems)"]
-        except Exception as error:  # the official decoder's errors are not ours to list
+        except (McapError, DecodeError, ValueError) as error:
             problems.append(f"the official mcap protobuf reader failed: {error}")
     if calibrations == 0:
         problems.append(f"no {contract.TOPIC_CAMERA_CALIBRATION} message")

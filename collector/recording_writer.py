@@ -60,7 +60,9 @@ class EpisodeWriterConfig:
     calibration_period_s: float = 1.0  # the calibration is repeated this often (sim time)
     max_chunk_duration_s: float = 0.25  # a chunk is closed after this much sim time at most
     compression: CompressionType = DEFAULT_COMPRESSION
-    log_time_start_ns: int = field(default_factory=time.time_ns)  # log time of frame 0
+    # Log time of frame 0; frame k is this plus its simulation time. The default, the wall
+    # clock when the config is made, lets Foxglove show the date; pass 0 for reproducible files.
+    log_time_start_ns: int = field(default_factory=time.time_ns)
 
 
 class EpisodeWriter:
@@ -130,7 +132,8 @@ class EpisodeWriter:
 
         `rgb` is HxWx3 uint8 at the camera's size; `joint_positions_rad` follows
         `contract.JOINT_NAMES`; `bowl_box` is None when the bowl is not in view.
-        Indices must increase strictly.
+        Indices must increase strictly; a skipped index is written, but it breaks the exact
+        cadence that `recording_verify` checks.
         """
         if self._closed:
             raise ValueError(f"{self.partial_path}: the writer is closed")

@@ -81,10 +81,16 @@ BAD_FILES = {
     "empty": (_empty, "not an MCAP file"),
     "truncated": (_truncated, "truncated or never closed"),
     "partial": (_partial, "avil-recordings recover"),
-    "foreign schema": (_foreign_schema, "foreign schema: /camera/image has ros2msg schema"),
+    "foreign schema": (
+        _foreign_schema,
+        f"foreign schema: {contract.TOPIC_CAMERA_IMAGE} has ros2msg schema",
+    ),
     "not avil": (_not_avil, "not an avil recording"),
     "no frames": (_no_frames, "holds no camera frames"),
-    "unpaired topics": (_unpaired, "unpaired topics: /robot/joint_states has 4 messages for 5"),
+    "unpaired topics": (
+        _unpaired,
+        f"unpaired topics: {contract.TOPIC_JOINT_STATES} has 4 messages for 5",
+    ),
     "newer version": (_version("2"), "format version 2 is newer than this avil reads"),
     "unknown version": (_version("0"), "format version 0 is unknown"),
     "malformed version": (_version("one"), "format_version = 'one' is malformed"),

@@ -133,13 +133,11 @@ def test_the_calibration_repeats_once_a_second(recording_path):
     frame_indices = [round((t - LOG_TIME_START_NS) * CAMERA_HZ / 1e9) for t, _ in calibrations]
     assert frame_indices == [0, 30, 60]
     calibration = calibrations[0][1]
-    intrinsics = camera()
     assert (calibration.width, calibration.height) == (320, 240)
     assert calibration.distortion_model == "plumb_bob" and list(calibration.D) == [0.0] * 5
     assert list(calibration.K) == [300.5, 0, 159.5, 0, 301.5, 120.0, 0, 0, 1]
     assert list(calibration.P) == [300.5, 0, 159.5, 0, 0, 301.5, 120.0, 0, 0, 0, 1, 0]
     assert calibration.frame_id == contract.CAMERA_FRAME_ID
-    assert intrinsics.fx_px == calibration.K[0]
 
 
 def test_jpeg_quality_is_configurable(tmp_path):

@@ -35,7 +35,7 @@ def test_unpaired_topics_fail_verification(tmp_path):
     skip = frozenset({(contract.TOPIC_FOOD_STATE, 0), (contract.TOPIC_FOOD_STATE, 3)})
     path = write_raw_mcap(tmp_path / "unpaired.mcap", 6, skip=skip)
     [problem] = verify_recording(path).problems
-    assert problem.startswith("unpaired topics: /ground_truth/food_state has 4 messages for 6")
+    assert problem.startswith(f"unpaired topics: {contract.TOPIC_FOOD_STATE} has 4 messages for 6")
 
 
 def test_a_calibration_that_disagrees_with_the_metadata_fails(tmp_path):
