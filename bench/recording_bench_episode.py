@@ -12,9 +12,10 @@ from pathlib import Path
 
 import numpy as np
 
-from collector import contract
+from collector.bowl_box import BoxPx
 from collector.camera import CameraIntrinsics
-from collector.recording_types import BowlBoxPx, FoodState, SpoonTipPose
+from collector.food_state import FoodState
+from collector.recording_types import SpoonTipPose
 from collector.recording_writer import EpisodeWriter, EpisodeWriterConfig
 from collector.scene_config import CameraConfig, SceneConfig
 
@@ -55,9 +56,7 @@ def write_episode(
         camera=CameraIntrinsics.from_config(scene.camera),
         camera_hz=CAMERA_HZ,
     )
-    box = BowlBoxPx(
-        0.3 * width_px, 0.4 * height_px, 0.6 * width_px, 0.7 * height_px, contract.BOWL_LABEL
-    )
+    box = BoxPx(0.3 * width_px, 0.4 * height_px, 0.6 * width_px, 0.7 * height_px)
     start_s = time.perf_counter()
     with EpisodeWriter(config) as writer:
         for index in range(frame_count):

@@ -32,13 +32,15 @@ from google.protobuf import descriptor_pb2, descriptor_pool, message_factory
 from google.protobuf.timestamp_pb2 import Timestamp
 
 from collector import contract
+from collector.bowl_box import BoxPx
 from collector.camera import CameraIntrinsics
-from collector.recording_types import BowlBoxPx, FoodState, SpoonTipPose
+from collector.food_state import FoodState
+from collector.recording_types import SpoonTipPose
 
 _BOX_COLOR = Color(r=1.0, g=0.85, b=0.0, a=1.0)
 _BOX_THICKNESS_PX = 2.0
 _LABEL_FONT_SIZE_PX = 12.0
-_FOOD_STATE_FIELDS = ("pieces_in_spoon", "pieces_in_bowl", "pieces_spilled", "pieces_other")
+_FOOD_STATE_FIELDS = ("in_spoon", "in_bowl", "spilled", "elsewhere")  # piece counts
 
 
 def _food_state_message_class() -> type[Any]:
@@ -139,16 +141,16 @@ def joints_message(positions_rad: np.ndarray, log_time_ns: int) -> JointStates:
     )
 
 
-def bowl_box_message(box: BowlBoxPx | None, log_time_ns: int) -> ImageAnnotations:
-    """The box as a closed yellow polygon with its label; no annotation when `box` is None."""
+def bowl_box_message(box: BoxPx | None, log_time_ns: int) -> ImageAnnotations:
+    """The box as a closed yellow polygon labelled "bowl"; no annotation when `box` is None."""
     stamp = _timestamp(log_time_ns)
     if box is None:
         return ImageAnnotations(timestamp=stamp)
     corners = (
-        (box.x_min_px, box.y_min_px),
-        (box.x_max_px, box.y_min_px),
-        (box.x_max_px, box.y_max_px),
-        (box.x_min_px, box.y_max_px),
+        (box.x_min, box.y_min),
+        (box.x_max, box.y_min),
+        (box.x_max, box.y_max),
+        (box.x_min, box.y_max),
     )
     outline = PointsAnnotation(
         timestamp=stamp,
@@ -156,12 +158,12 @@ def bowl_box_message(box: BowlBoxPx | None, log_time_ns: int) -> ImageAnnotation
         points=[Point2(x=x, y=y) for x, y in corners],
         outline_color=_BOX_COLOR,
         thickness=_BOX_THICKNESS_PX,
-        metadata=[KeyValuePair(key=contract.ANNOTATION_LABEL_KEY, value=box.label)],
+        metadata=[KeyValuePair(key=contract.ANNOTATION_LABEL_KEY, value=contract.BOWL_LABEL)],
     )
     label = TextAnnotation(
         timestamp=stamp,
-        position=Point2(x=box.x_min_px, y=box.y_min_px - _BOX_THICKNESS_PX),
-        text=box.label,
+        position=Point2(x=box.x_min, y=box.y_min - _BOX_THICKNESS_PX),
+        text=contract.BOWL_LABEL,
         font_size=_LABEL_FONT_SIZE_PX,
         text_color=_BOX_COLOR,
     )
@@ -199,19 +201,17 @@ def joints_from_message(message: JointStates) -> np.ndarray:
     return positions_rad
 
 
-def bowl_box_from_message(message: ImageAnnotations) -> BowlBoxPx | None:
-    labelled = [
-        points
-        for points in message.points
-        if any(pair.key == contract.ANNOTATION_LABEL_KEY for pair in points.metadata)
-    ]
-    if not labelled:
-        return None
-    outline = labelled[0]
-    xs = [point.x for point in outline.points]
-    ys = [point.y for point in outline.points]
-    label = next(p.value for p in outline.metadata if p.key == contract.ANNOTATION_LABEL_KEY)
-    return BowlBoxPx(min(xs), min(ys), max(xs), max(ys), label)
+def bowl_box_from_message(message: ImageAnnotations) -> BoxPx | None:
+    """The box of the annotation labelled "bowl"; None when there is none."""
+    for outline in message.points:
+        labels = {
+            pair.value for pair in outline.metadata if pair.key == contract.ANNOTATION_LABEL_KEY
+        }
+        if contract.BOWL_LABEL in labels:
+            xs = [point.x for point in outline.points]
+            ys = [point.y for point in outline.points]
+            return BoxPx(min(xs), min(ys), max(xs), max(ys))
+    return None
 
 
 def spoon_tip_from_message(message: PoseInFrame) -> SpoonTipPose:

@@ -27,10 +27,12 @@ from mcap.exceptions import McapError
 
 from collector import contract
 from collector import recording_messages as messages
+from collector.bowl_box import BoxPx
 from collector.camera import CameraIntrinsics
+from collector.food_state import FoodState
 from collector.recording_index import FrameIndex, build_frame_index, open_seeking_reader
 from collector.recording_metadata import RecordingMetadata, parse_metadata
-from collector.recording_types import BowlBoxPx, FoodState, RecordingError, SpoonTipPose
+from collector.recording_types import RecordingError, SpoonTipPose
 
 _Result = TypeVar("_Result")
 _MCAP_READ_ERRORS = (McapError, struct.error, ValueError, EOFError)
@@ -45,7 +47,7 @@ class RecordedFrame:
     timestamp_ns: int  # log time: log_time_start_ns + simulation time of the frame
     jpeg: bytes
     joint_positions_rad: np.ndarray  # (6,), contract.JOINT_NAMES order
-    bowl_box: BowlBoxPx | None  # None when the bowl was not in view
+    bowl_box: BoxPx | None  # None when the bowl was not in view
     spoon_tip: SpoonTipPose  # T_world_tip
     food_state: FoodState
 
@@ -132,7 +134,7 @@ class Recording:
     def joints(self, index: int) -> np.ndarray:
         return self.frame(index).joint_positions_rad
 
-    def bowl_box(self, index: int) -> BowlBoxPx | None:
+    def bowl_box(self, index: int) -> BoxPx | None:
         return self.frame(index).bowl_box
 
     def tip_pose(self, index: int) -> SpoonTipPose:

@@ -1,9 +1,16 @@
-"""The values a recording carries per frame and per episode, independent of their encoding."""
+"""Values of a recording that the scene has no type for: the spoon tip pose, the outcome.
+
+The bowl box and the food state are the scene's own `collector.bowl_box.BoxPx` and
+`collector.food_state.FoodState`.
+"""
 
 from __future__ import annotations
 
 from dataclasses import dataclass
 from pathlib import Path
+
+import mujoco
+import numpy as np
 
 
 class RecordingError(ValueError):
@@ -16,44 +23,20 @@ class RecordingError(ValueError):
 
 
 @dataclass(frozen=True)
-class BowlBoxPx:
-    """The bowl's axis-aligned box in the image, in pixels: origin at the top-left corner of
-    the top-left pixel, +x right, +y down."""
-
-    x_min_px: float
-    y_min_px: float
-    x_max_px: float
-    y_max_px: float
-    label: str
-
-    def __post_init__(self) -> None:
-        if not (self.x_min_px <= self.x_max_px and self.y_min_px <= self.y_max_px):
-            raise ValueError(f"box corners out of order: {self}")
-
-
-@dataclass(frozen=True)
 class SpoonTipPose:
     """The spoon tip's pose in the world frame: T_world_tip."""
 
     position_m: tuple[float, float, float]
     orientation_xyzw: tuple[float, float, float, float]  # unit quaternion, scalar last
 
-
-@dataclass(frozen=True)
-class FoodState:
-    """Where the food pieces are at one frame; the four counts add up to all pieces."""
-
-    pieces_in_spoon: int
-    pieces_in_bowl: int
-    pieces_spilled: int  # outside the bowl footprint and below its rim
-    pieces_other: int  # on the rim, stuck under the spoon, or anywhere else
-
-    def __post_init__(self) -> None:
-        if (
-            min(self.pieces_in_spoon, self.pieces_in_bowl, self.pieces_spilled, self.pieces_other)
-            < 0
-        ):
-            raise ValueError(f"piece counts must be >= 0: {self}")
+    @classmethod
+    def from_rotation(cls, position_m: np.ndarray, rotation_world_tip: np.ndarray) -> SpoonTipPose:
+        """From a position and a 3x3 rotation, as `FeedingSim.tip_pose()` returns them."""
+        quat_wxyz = np.zeros(4)
+        mujoco.mju_mat2Quat(quat_wxyz, np.asarray(rotation_world_tip, dtype=np.float64).ravel())
+        w, x, y, z = (float(value) for value in quat_wxyz)
+        px, py, pz = (float(value) for value in position_m)
+        return cls((px, py, pz), (x, y, z, w))
 
 
 @dataclass(frozen=True)

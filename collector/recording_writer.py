@@ -30,7 +30,9 @@ from mcap.writer import Writer as McapWriter
 from mcap_protobuf.schema import register_schema
 
 from collector import contract, recording_messages
+from collector.bowl_box import BoxPx
 from collector.camera import CameraIntrinsics
+from collector.food_state import FoodState
 from collector.recording_metadata import (
     EpisodeInfo,
     outcome_record,
@@ -38,7 +40,7 @@ from collector.recording_metadata import (
     start_records,
     utc_now_iso,
 )
-from collector.recording_types import BowlBoxPx, FoodState, Outcome, SpoonTipPose
+from collector.recording_types import Outcome, SpoonTipPose
 from collector.stop_signals import atomic_against_stop_signals
 
 DEFAULT_COMPRESSION = CompressionType.NONE
@@ -124,7 +126,7 @@ class EpisodeWriter:
         *,
         rgb: np.ndarray,
         joint_positions_rad: np.ndarray,
-        bowl_box: BowlBoxPx | None,
+        bowl_box: BoxPx | None,
         spoon_tip: SpoonTipPose,
         food_state: FoodState,
     ) -> int:

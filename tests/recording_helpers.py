@@ -10,9 +10,11 @@ from mcap.writer import Writer as McapWriter
 from mcap_protobuf.schema import register_schema
 
 from collector import contract, recording_messages
+from collector.bowl_box import BoxPx
 from collector.camera import CameraIntrinsics
+from collector.food_state import FoodState
 from collector.recording_metadata import EpisodeInfo, start_records
-from collector.recording_types import BowlBoxPx, FoodState, Outcome, SpoonTipPose
+from collector.recording_types import Outcome, SpoonTipPose
 from collector.recording_writer import EpisodeWriter, EpisodeWriterConfig
 from collector.scene_config import SceneConfig
 
@@ -38,9 +40,7 @@ def ground_truth(index: int) -> dict[str, Any]:
     every fifth frame."""
     return {
         "joint_positions_rad": np.linspace(-1.5, 1.5, 6) + 0.01 * index,
-        "bowl_box": None
-        if index % 5 == 4
-        else BowlBoxPx(10.5 + index, 20.25, 110.0 + index, 140.75, contract.BOWL_LABEL),
+        "bowl_box": None if index % 5 == 4 else BoxPx(10.5 + index, 20.25, 110.0 + index, 140.75),
         "spoon_tip": SpoonTipPose((0.1 * index, -0.2, 0.35), (0.0, 0.6, 0.0, 0.8)),
         "food_state": FoodState(index % 50, 100 - index % 50, index // 3, 2),
     }

@@ -22,7 +22,7 @@ from recording_helpers import (
 
 from collector import contract, recording_reader
 from collector.recording_reader import open_recording
-from collector.recording_types import Outcome
+from collector.recording_types import Outcome, SpoonTipPose
 from collector.recording_writer import EpisodeWriter
 from collector.scene_config import SceneConfig
 
@@ -118,7 +118,7 @@ def test_the_official_reader_decodes_every_message(recording_path):
     tip = by_topic[contract.TOPIC_SPOON_TIP][1][1]
     assert tip.frame_id == contract.WORLD_FRAME_ID and tip.pose.position.x == pytest.approx(0.1)
     food = by_topic[contract.TOPIC_FOOD_STATE][3][1]
-    assert (food.pieces_in_spoon, food.pieces_in_bowl, food.pieces_spilled) == (3, 97, 1)
+    assert (food.in_spoon, food.in_bowl, food.spilled, food.elsewhere) == (3, 97, 1, 2)
 
 
 def test_the_calibration_repeats_once_a_second(recording_path):
@@ -204,3 +204,10 @@ def test_random_access_reads_a_small_part_of_the_file(tmp_path, monkeypatch):
         ground_truth(i)["food_state"] for i in (150, 7, 299)
     ]
     assert 0 < sum(bytes_read) < path.stat().st_size / 10
+
+
+def test_a_tip_pose_from_a_rotation_matrix_is_a_scalar_last_quaternion():
+    quarter_turn_about_z = np.array([[0.0, -1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, 1.0]])
+    pose = SpoonTipPose.from_rotation(np.array([0.1, 0.2, 0.3]), quarter_turn_about_z)
+    assert pose.position_m == (0.1, 0.2, 0.3)
+    assert pose.orientation_xyzw == pytest.approx((0.0, 0.0, np.sqrt(0.5), np.sqrt(0.5)))
