@@ -1,0 +1,52 @@
+"""Headless labeling steps: import the simulation's ground-truth bowl boxes as
+pre-annotations, and mark frames verified. The whole-pipeline command calls these."""
+
+from __future__ import annotations
+
+from collections.abc import Iterable
+from dataclasses import replace
+from pathlib import Path
+
+from collector.recording_reader import open_recording
+from labeler.annotation import DEFAULT_CLASS, BoxSource, FrameAnnotation, LabeledBox
+from labeler.recording_paths import recording_id
+from labeler.store import AnnotationStore, default_db_path
+
+
+def preannotate_from_ground_truth(recordings_folder: Path, recording_path: Path) -> int:
+    """Give every never-saved frame the recording's ground-truth bowl box (class `bowl`,
+    source `pre`; no box where the bowl was out of view). Frames saved before, by hand or
+    by an earlier run, are left alone. Returns the number of frames pre-annotated."""
+    name = recording_id(recordings_folder, recording_path)
+    with open_recording(recording_path) as recording:
+        truth = {index: recording.bowl_box(index) for index in range(len(recording))}
+
+    def pre_annotate(current: FrameAnnotation) -> FrameAnnotation | None:
+        if current.version != 0:
+            return None
+        box = truth[current.frame_index]
+        boxes = () if box is None else (LabeledBox(box, DEFAULT_CLASS, BoxSource.PRE),)
+        return replace(current, boxes=boxes)
+
+    with AnnotationStore(default_db_path(recordings_folder)) as store:
+        return len(store.update_frames(name, truth, pre_annotate))
+
+
+def verify_frames(
+    recordings_folder: Path, recording_path: Path, frame_indices: Iterable[int] | None = None
+) -> int:
+    """Mark frames verified, their boxes as they are (every frame of the recording when
+    `frame_indices` is None). Returns the number of frames that were not verified before."""
+    name = recording_id(recordings_folder, recording_path)
+    with open_recording(recording_path) as recording:
+        frame_count = len(recording)
+    indices = range(frame_count) if frame_indices is None else list(frame_indices)
+    outside = [index for index in indices if not 0 <= index < frame_count]
+    if outside:
+        raise IndexError(f"{recording_path}: frames {outside[:5]} outside 0..{frame_count - 1}")
+
+    def verify(current: FrameAnnotation) -> FrameAnnotation | None:
+        return None if current.verified else replace(current, verified=True)
+
+    with AnnotationStore(default_db_path(recordings_folder)) as store:
+        return len(store.update_frames(name, indices, verify))
