@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import os
+
 import mujoco
 import numpy as np
 
@@ -14,10 +16,23 @@ _FAST_FLAGS_OFF = (
 )
 
 
+def _check_gl_backend() -> None:
+    """Fail clearly where MuJoCo would try a window system that is not there."""
+    from mujoco.rendering.classic import gl_context
+
+    backend = getattr(gl_context.GLContext, "__module__", "")
+    if backend.startswith("mujoco.glfw") and not os.environ.get("DISPLAY"):
+        raise RuntimeError(
+            "MuJoCo picked GLFW and there is no display: set MUJOCO_GL=egl (or osmesa), "
+            "or import collector before mujoco so it picks one"
+        )
+
+
 class SceneCamera:
     """Renders the scene camera as RGB or as a per-pixel geom-id segmentation."""
 
     def __init__(self, scene: Scene) -> None:
+        _check_gl_backend()
         self.scene = scene
         camera = scene.config.camera
         self._renderer = mujoco.Renderer(scene.model, camera.height_px, camera.width_px)

@@ -9,6 +9,7 @@ from __future__ import annotations
 import mujoco
 import numpy as np
 
+from collector import collision
 from collector.food_state import FoodState, food_state, success_score
 from collector.robot import START_QPOS_RAD
 from collector.scene import Scene
@@ -19,13 +20,13 @@ SETTLE_S = 0.8  # food falls into a heap before an episode starts
 class FeedingSim:
     """The physics of one scene: reset, step with joint targets, read joints and food."""
 
-    def __init__(self, scene: Scene) -> None:
+    def __init__(self, scene: Scene, settle_s: float = SETTLE_S) -> None:
         self.scene = scene
         self.model = scene.model
         self.data = mujoco.MjData(scene.model)
         self._target_rad = START_QPOS_RAD.copy()
         self._ticks = 0
-        self.reset()
+        self.reset(settle_s=settle_s)
 
     @property
     def control_period_s(self) -> float:
@@ -107,6 +108,20 @@ class FeedingSim:
     def success_score(self) -> float:
         """The paper's success score of the food state now (see `food_state`)."""
         return success_score(self.food_state(), self.scene.config.score)
+
+    def spoon_or_arm_touches_bowl(self) -> bool:
+        """Whether any arm or spoon geom is in contact with the bowl now."""
+        model, data = self.model, self.data
+        bowl = self.scene.bowl_body_id
+        robot = collision.ROBOT
+        for contact in data.contact[: data.ncon]:
+            bodies = model.geom_bodyid[[contact.geom1, contact.geom2]]
+            groups = model.geom_contype[[contact.geom1, contact.geom2]]
+            if (bodies[0] == bowl and groups[1] == robot) or (
+                bodies[1] == bowl and groups[0] == robot
+            ):
+                return True
+        return False
 
     def warning_counts(self) -> dict[str, int]:
         """MuJoCo warnings raised since the model was created, by name (non-zero only)."""
