@@ -1,4 +1,4 @@
-"""Unknown names and a robot file without the UR5e joints fail with one line listing what is valid."""
+"""Unknown names and a robot file without the UR5e joints fail with one line naming the valid."""
 
 from __future__ import annotations
 

@@ -8,7 +8,7 @@ import mujoco
 import numpy as np
 import pytest
 
-from collector.bowl_box import box_of_mask, bowl_box_px
+from collector.bowl_box import bowl_box_px, box_of_mask
 from collector.camera import project_points
 from collector.camera_worker import CameraWorker
 from collector.conditions import BOWLS, POSITIONS_M
