@@ -31,9 +31,9 @@ def _place(sim: FeedingSim, in_spoon: int, spilled: int) -> None:
             offset_cup = np.array([0.0, (index - in_spoon / 2) * 2.2 * radius * 0.5, radius])
             position = cup_pos + cup_rot @ offset_cup
         elif index < in_spoon + spilled:
-            position = np.array([*(scene.bowl_xy_m + (0.20, 0.03 * index)), radius])
+            position = np.append(scene.bowl_xy_m + np.array([0.20, 0.03 * index]), radius)
         else:
-            position = np.array([*(scene.bowl_xy_m + (0.0, 0.012 * (index % 4))), floor_z])
+            position = np.append(scene.bowl_xy_m + np.array([0.0, 0.012 * (index % 4)]), floor_z)
         data.qpos[adr : adr + 3] = position
         data.qpos[adr + 3 : adr + 7] = [1, 0, 0, 0]
     mujoco.mj_forward(sim.model, data)
