@@ -1,0 +1,58 @@
+"""Real-time factor per food: physics + IK + camera rendering at 30 Hz, default resolution.
+
+Each run is a full scripted scoop (approach, drag, lift, hold) in the TG and PL bowls at
+P1, rendering every camera frame on the camera worker thread as a recording would.
+Real-time factor = simulated seconds / wall seconds; the target is >= 1.0 on 2 cores.
+Run on an otherwise idle machine: `python bench/bench_scene_realtime.py`.
+"""
+
+from __future__ import annotations
+
+import time
+
+import collector  # noqa: F401  (picks the offscreen GL backend)
+from collector.camera_worker import CameraWorker
+from collector.conditions import FOODS
+from collector.ik import SpoonIK
+from collector.scene import build_scene
+from collector.scene_config import SceneConfig
+from collector.scoop import run_scoop
+from collector.sim import FeedingSim
+
+CAMERA_HZ = 30.0
+
+
+def realtime_factor(bowl: str, food: str, ik: SpoonIK) -> tuple[float, int]:
+    scene = build_scene(SceneConfig(bowl=bowl, food=food, position="P1", seed=0))
+    sim = FeedingSim(scene)
+    ticks_per_frame = round(scene.config.control_rate_hz / CAMERA_HZ)
+    frames = 0
+    with CameraWorker(scene) as camera:
+
+        def on_tick(sim: FeedingSim) -> None:
+            nonlocal frames
+            if sim.ticks % ticks_per_frame == 0:
+                camera.submit(frames, sim.data)
+                frames += 1
+            camera.ready()
+
+        start_s = time.perf_counter()
+        run_scoop(sim, ik, on_tick=on_tick)
+        camera.drain()
+        wall_s = time.perf_counter() - start_s
+    return sim.time_s / wall_s, scene.food_count
+
+
+def main() -> None:
+    ik = SpoonIK()
+    worst = float("inf")
+    for food in FOODS:
+        for bowl in ("TG", "PL"):
+            factor, pieces = realtime_factor(bowl, food, ik)
+            worst = min(worst, factor)
+            print(f"{bowl} {food:<10} {pieces:>4} pieces  real-time factor {factor:.2f}")
+    print(f"worst real-time factor over foods (camera 30 Hz, 320x240): {worst:.2f}")
+
+
+if __name__ == "__main__":
+    main()
