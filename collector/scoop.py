@@ -41,6 +41,8 @@ class ScoopParams:
     tilt_s: float = 0.6
     lift_s: float = 1.4
     hold_s: float = 2.0
+    tremor_amplitude_m: float = 0.0  # smooth hand noise on the cup position, per axis; 0: none
+    tremor_seed: int = 0  # frequencies and phases of that noise
 
 
 @dataclass(frozen=True)
@@ -146,6 +148,31 @@ def cup_pose_at(
     return waypoints[-1].pos_m, waypoints[-1].pitch_rad
 
 
+class HandTremor:
+    """Smooth, slow noise of a hand holding a spoon, added to the cup-centre position.
+
+    Per world axis a sum of three sines with frequencies (Hz) and phases drawn from the
+    seed, scaled so no axis moves more than `amplitude_m` from the path, and faded in over
+    `_TREMOR_FADE_IN_S` so the scoop starts exactly where the arm is.
+    """
+
+    def __init__(self, amplitude_m: float, seed: int) -> None:
+        rng = np.random.default_rng(seed)
+        self.amplitude_m = amplitude_m
+        self.frequencies_hz = rng.uniform(*_TREMOR_FREQUENCY_RANGE_HZ, size=(3, 3))
+        self.phases_rad = rng.uniform(0.0, 2 * np.pi, size=(3, 3))
+
+    def offset_m(self, time_s: float) -> np.ndarray:
+        """(3,) world offset of the cup centre at `time_s` from the start of the scoop."""
+        fade = _smoothstep(min(time_s / _TREMOR_FADE_IN_S, 1.0))
+        sines = np.sin(2 * np.pi * self.frequencies_hz * time_s + self.phases_rad)
+        return self.amplitude_m * fade * sines.mean(axis=1)
+
+
+_TREMOR_FREQUENCY_RANGE_HZ = (0.3, 1.5)
+_TREMOR_FADE_IN_S = 0.5
+
+
 def run_scoop(
     sim: FeedingSim,
     ik: SpoonIK,
@@ -159,10 +186,13 @@ def run_scoop(
     start_pos, _ = ik.site_pose(sim.joint_targets_rad)
     start = Waypoint(0.0, start_pos, params.entry_pitch_rad)
     d = drag_direction(scene, params)
+    tremor = HandTremor(params.tremor_amplitude_m, params.tremor_seed)
     q_target = sim.joint_targets_rad
     dt_s = sim.control_period_s
     for tick in range(int(np.ceil(waypoints[-1].time_s / dt_s))):
-        pos, pitch = cup_pose_at(waypoints, start, (tick + 1) * dt_s)
+        time_s = (tick + 1) * dt_s
+        pos, pitch = cup_pose_at(waypoints, start, time_s)
+        pos = pos + tremor.offset_m(time_s)
         q_target = ik.solve(q_target, pos, cup_rotation(d, pitch), dt_s)
         sim.step(q_target)
         if on_tick is not None:
