@@ -42,6 +42,11 @@ class TeleopController:
         """The pose the IK aims at this tick, on its way to the goal."""
         return self._command_pos_m.copy(), self._command_rot.copy()
 
+    @property
+    def joint_goal_active(self) -> bool:
+        """Whether a joint goal (the sliders) drives the arm instead of a pose goal."""
+        return self._joint_goal_rad is not None
+
     def set_goal_pose(self, pos_m: np.ndarray, rot: np.ndarray) -> np.ndarray:
         """Aim at a cup-centre pose; returns the goal position after clamping."""
         self._goal_pos_m = clamp_position(pos_m, self.limits)
