@@ -41,6 +41,9 @@ class FoodSpec:
     fill_depth_m: float  # target depth of the food layer in the bowl
     max_pieces: int  # cap that keeps physics + rendering real-time on 2 cores
     rgba: tuple[float, float, float, float]
+    # Cohesion: soft bonds between touching pieces that tear when stretched (None: no bonds).
+    bond_solref: tuple[float, float] | None = None  # bond stiffness as (time constant s, damping)
+    bond_break_strain: float = 0.0  # a bond tears past this relative stretch
 
 
 BOWLS: dict[str, BowlSpec] = {
@@ -120,7 +123,7 @@ FOODS: dict[str, FoodSpec] = {
         ),
         FoodSpec(
             "semi-solid",
-            "soft jelly cubes that squash on contact and stick together",
+            "soft jelly pieces bonded into a cohesive mass that squashes and tears",
             piece_radius_m=0.010,
             piece_mass_kg=0.0045,
             friction=(1.0, 0.01, 0.001),
@@ -130,6 +133,8 @@ FOODS: dict[str, FoodSpec] = {
             fill_depth_m=0.030,
             max_pieces=45,
             rgba=(0.90, 0.20, 0.35, 0.85),
+            bond_solref=(0.05, 1.0),
+            bond_break_strain=0.05,
         ),
     )
 }

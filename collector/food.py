@@ -8,6 +8,7 @@ import numpy as np
 from collector import collision
 from collector.bowl import floor_thickness_m, inner_radius_m
 from collector.conditions import BowlSpec, FoodSpec
+from collector.food_bonds import add_bond_candidates
 
 FOOD_PIECE_PREFIX = "food_"
 _PACKING_FRACTION = 0.55  # random loose packing of spheres, a little under 0.64
@@ -61,14 +62,14 @@ def add_food(
     bowl_xy_m: tuple[float, float],
     rng: np.random.Generator,
 ) -> None:
-    """Add `count` free pieces of `food` packed in the bowl standing at `bowl_xy_m`."""
+    """Add `count` free pieces of `food` packed in the bowl standing at `bowl_xy_m`, and the
+    candidate bonds of a cohesive food."""
     material = f"food_{food.name}"
     spec.add_material(name=material, rgba=list(food.rgba), specular=0.3, shininess=0.3)
-    for index, position in enumerate(initial_positions_m(bowl, food, count, rng)):
-        body = spec.worldbody.add_body(
-            name=f"{FOOD_PIECE_PREFIX}{index}",
-            pos=[position[0] + bowl_xy_m[0], position[1] + bowl_xy_m[1], position[2]],
-        )
+    positions_m = initial_positions_m(bowl, food, count, rng) + np.array([*bowl_xy_m, 0.0])
+    names = [f"{FOOD_PIECE_PREFIX}{index}" for index in range(count)]
+    for name, position in zip(names, positions_m, strict=True):
+        body = spec.worldbody.add_body(name=name, pos=position)
         body.add_freejoint()
         geom = body.add_geom(
             type=mujoco.mjtGeom.mjGEOM_SPHERE,
@@ -82,3 +83,4 @@ def add_food(
             priority=1,  # food decides its own contacts: liquid stays frictionless on walls
         )
         collision.assign(geom, collision.FOOD)
+    add_bond_candidates(spec, food, names, positions_m)

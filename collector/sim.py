@@ -10,6 +10,7 @@ import mujoco
 import numpy as np
 
 from collector import collision
+from collector.food_bonds import FoodBonds
 from collector.food_state import FoodState, food_state, success_score
 from collector.robot import START_QPOS_RAD
 from collector.scene import Scene
@@ -26,6 +27,7 @@ class FeedingSim:
         self.data = mujoco.MjData(scene.model)
         self._target_rad = START_QPOS_RAD.copy()
         self._ticks = 0
+        self.bonds = FoodBonds(scene.model, scene.food)
         self.reset(settle_s=settle_s)
 
     @property
@@ -42,8 +44,8 @@ class FeedingSim:
         return self._ticks * self.control_period_s
 
     def reset(self, qpos_rad: np.ndarray | None = None, settle_s: float = SETTLE_S) -> None:
-        """Put the arm at `qpos_rad` (default: the start pose), food back in the bowl, and let
-        the food settle for `settle_s` with the arm held still."""
+        """Put the arm at `qpos_rad` (default: the start pose), food back in the bowl, let the
+        food settle for `settle_s` with the arm held still, then bond a cohesive food."""
         scene = self.scene
         mujoco.mj_resetData(self.model, self.data)
         start = START_QPOS_RAD if qpos_rad is None else np.asarray(qpos_rad, dtype=float)
@@ -53,6 +55,8 @@ class FeedingSim:
         mujoco.mj_forward(self.model, self.data)
         for _ in range(round(settle_s / self.model.opt.timestep)):
             mujoco.mj_step(self.model, self.data)
+        mujoco.mj_forward(self.model, self.data)
+        self.bonds.form(self.data)
         self.data.time = 0.0
         self._ticks = 0
 
@@ -68,6 +72,7 @@ class FeedingSim:
                 substep / substeps
             )
             mujoco.mj_step(self.model, self.data)
+        self.bonds.tear(self.data)
         self._target_rad = target.copy()
         self._ticks += 1
 
