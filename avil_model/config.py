@@ -1,0 +1,107 @@
+"""Configs of the AVIL network and of a training run, as dataclasses with units in comments.
+
+Defaults follow the paper (k=4, m=2, 64-d embeddings, Adam 1e-4, batch 8, cosine schedule,
+200 epochs per stage) except where the paper leaves a choice open: channel widths 16-16-16-16
+and a 96x72 training image were picked by measurement on a 2-core CPU (see
+`bench/bench_train_throughput.py`): they keep the camera's 4:3 aspect and bring the paper's
+full schedule on ~1,300 labeled frames under 20 minutes there, while a 16-wide first layer is
+no slower than an 8-wide one and wider layers cost 3x.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+JOINT_COUNT = 6  # UR5e joints, collector.contract.JOINT_NAMES order
+
+
+@dataclass(frozen=True)
+class NetworkConfig:
+    """The shape of the AVIL network (f1 spatial attention, f2/f3 embeddings, f4 MLP)."""
+
+    image_width_px: int = 96  # training resolution; camera frames are resized to it
+    image_height_px: int = 72
+    conv_widths: tuple[int, int, int, int] = (16, 16, 16, 16)  # f1's four 3x3 convolutions
+    attention_kernel_px: int = 7  # the conv after max+avg pooling (CBAM's size)
+    argmax_tolerance: float = 0.01  # map values within this of the max count as argmax
+    history_steps: int = 4  # k: joint vectors in the state
+    future_steps: int = 2  # m: joint vectors predicted
+    embed_dim: int = 64  # f2 and f3 output size
+    hidden_dim: int = 256  # f4's hidden layers
+    hidden_layers: int = 2
+
+    def __post_init__(self) -> None:
+        if len(self.conv_widths) != 4 or min(self.conv_widths) < 1:
+            raise ValueError(f"conv_widths must be four positive ints, got {self.conv_widths}")
+        if self.image_width_px < 8 or self.image_height_px < 8:
+            raise ValueError("the training resolution must be at least 8x8 px")
+        if self.history_steps < 1 or self.future_steps < 1:
+            raise ValueError("history_steps and future_steps must be >= 1")
+        if self.attention_kernel_px % 2 != 1:
+            raise ValueError("attention_kernel_px must be odd")
+
+    def to_dict(self) -> dict[str, Any]:
+        return dataclasses.asdict(self)
+
+    @classmethod
+    def from_dict(cls, values: dict[str, Any]) -> NetworkConfig:
+        return cls(**{**values, "conv_widths": tuple(values["conv_widths"])})
+
+
+@dataclass(frozen=True)
+class ConditionFilter:
+    """Which recordings to train on, by their scene conditions; empty means any."""
+
+    bowls: tuple[str, ...] = ()  # e.g. ("TG",), collector.conditions.BOWLS names
+    foods: tuple[str, ...] = ()  # e.g. ("granular",)
+    positions: tuple[str, ...] = ()  # e.g. ("P1", "P2")
+
+    def accepts(self, scene_config: dict[str, Any]) -> bool:
+        return all(
+            not wanted or scene_config.get(key) in wanted
+            for key, wanted in (
+                ("bowl", self.bowls),
+                ("food", self.foods),
+                ("position", self.positions),
+            )
+        )
+
+
+@dataclass(frozen=True)
+class TrainConfig:
+    """One training run: data, both stages, where it goes."""
+
+    recordings: Path  # folder of *.mcap recordings, labeled with avil-label
+    output: Path = Path("runs/avil")  # the run folder
+    network: NetworkConfig = field(default_factory=NetworkConfig)
+    conditions: ConditionFilter = field(default_factory=ConditionFilter)
+    stage1_epochs: int = 200  # f1 against the masks (BCE)
+    stage2_epochs: int = 200  # f2-f4 with f1 frozen (MSE)
+    batch_size: int = 8
+    stage1_lr: float = 1e-4  # Adam, cosine-annealed to 0 over the stage, per step
+    stage2_lr: float = 1e-4
+    validation_fraction: float = 0.2  # of the episodes, never of the frames
+    verified_only: bool = False  # train stage 1 on verified labels only
+    seed: int = 0
+    device: str = "auto"  # "auto" (cuda if present), "cpu", "cuda", "cuda:1"
+    bf16: bool = False  # bfloat16 autocast for f1 (CPU with AVX-512 bf16, or GPU)
+    threads: int | None = None  # torch CPU threads; None: cores / local processes
+    checkpoint_every_steps: int = 0  # also checkpoint mid-epoch; 0: at epoch ends only
+    resume: bool = False  # continue the run in `output` from its last checkpoint
+
+    def __post_init__(self) -> None:
+        if self.stage1_epochs < 1 or self.stage2_epochs < 1:
+            raise ValueError("epochs per stage must be >= 1")
+        if self.batch_size < 1:
+            raise ValueError(f"batch_size must be >= 1, got {self.batch_size}")
+        if not 0.0 < self.validation_fraction < 1.0:
+            raise ValueError("validation_fraction must be in (0, 1)")
+
+    def to_dict(self) -> dict[str, Any]:
+        values = dataclasses.asdict(self)
+        values["recordings"] = str(self.recordings)
+        values["output"] = str(self.output)
+        return values

@@ -1,0 +1,107 @@
+"""The AVIL network: f1 spatial attention, f2 and f3 embeddings, f4 control MLP.
+
+    h_t = f1(I_t)              the attention map's argmax locations averaged: (x, y) in [0, 1]
+    v_t = f2(h_t)              linear 2 -> 64
+    u_t = f3(p_t-k+1 .. p_t)   linear k*6 -> 64 (normalized joints)
+    a_t:t+m = f4(v_t, u_t)     MLP 128 -> m*6 (normalized joints)
+
+f1 is trained alone against bowl masks (stage 1) and then frozen; the centroid is not
+differentiable, so stage 2 trains f2-f4 on centroids computed once.
+"""
+
+from __future__ import annotations
+
+import torch
+from torch import nn
+
+from avil_model.config import JOINT_COUNT, NetworkConfig
+
+
+class SpatialAttention(nn.Module):
+    """f1: four 3x3 convolutions (stride 1, padding 1, ReLU), channel-wise max and average
+    pooling concatenated, a convolution and a sigmoid: one attention map per image."""
+
+    def __init__(self, network: NetworkConfig) -> None:
+        super().__init__()
+        layers: list[nn.Module] = []
+        in_channels = 3
+        for width in network.conv_widths:
+            layers += [nn.Conv2d(in_channels, width, 3, stride=1, padding=1), nn.ReLU()]
+            in_channels = width
+        self.features = nn.Sequential(*layers)
+        kernel_px = network.attention_kernel_px
+        self.attention = nn.Conv2d(2, 1, kernel_px, stride=1, padding=kernel_px // 2)
+
+    def forward(self, images: torch.Tensor) -> torch.Tensor:
+        """Attention logits (batch, 1, H, W) of images (batch, 3, H, W) in [0, 1]; the map
+        is their sigmoid (stage 1 trains the logits with BCE for numerical stability)."""
+        features = self.features(images)
+        pooled = torch.cat(
+            [features.amax(dim=1, keepdim=True), features.mean(dim=1, keepdim=True)], dim=1
+        )
+        return self.attention(pooled)
+
+
+def attention_centroid(logits: torch.Tensor, tolerance: float) -> torch.Tensor:
+    """(batch, 2) mean (x, y) of the locations where the map sigmoid(logits) is within
+    `tolerance` of its maximum; pixel centres in normalized coordinates, (0, 0) top-left."""
+    attention = torch.sigmoid(logits.float()).flatten(1)
+    peak = attention.amax(dim=1, keepdim=True)
+    weights = (attention >= peak - tolerance).float()
+    height_px, width_px = logits.shape[-2:]
+    ys = (torch.arange(height_px, device=logits.device) + 0.5) / height_px
+    xs = (torch.arange(width_px, device=logits.device) + 0.5) / width_px
+    grid_y, grid_x = torch.meshgrid(ys, xs, indexing="ij")
+    coords = torch.stack([grid_x.flatten(), grid_y.flatten()], dim=1)
+    return weights @ coords / weights.sum(dim=1, keepdim=True)
+
+
+class ActionHead(nn.Module):
+    """f2, f3 and f4: centroid and joint history to the next m joint vectors."""
+
+    def __init__(self, network: NetworkConfig) -> None:
+        super().__init__()
+        self.future_steps = network.future_steps
+        self.visual_embedding = nn.Linear(2, network.embed_dim)
+        self.proprioception_embedding = nn.Linear(
+            network.history_steps * JOINT_COUNT, network.embed_dim
+        )
+        layers: list[nn.Module] = []
+        in_features = 2 * network.embed_dim
+        for _ in range(network.hidden_layers):
+            layers += [nn.Linear(in_features, network.hidden_dim), nn.ReLU()]
+            in_features = network.hidden_dim
+        layers.append(nn.Linear(in_features, network.future_steps * JOINT_COUNT))
+        self.control = nn.Sequential(*layers)
+
+    def forward(self, centroid: torch.Tensor, joint_history: torch.Tensor) -> torch.Tensor:
+        """(batch, m, 6) normalized joints from centroids (batch, 2) and normalized joint
+        histories (batch, k, 6)."""
+        visual = self.visual_embedding(centroid)
+        proprioception = self.proprioception_embedding(joint_history.flatten(1))
+        actions = self.control(torch.cat([visual, proprioception], dim=1))
+        return actions.view(-1, self.future_steps, JOINT_COUNT)
+
+
+class AvilNetwork(nn.Module):
+    """f1 followed by f2-f4."""
+
+    def __init__(self, network: NetworkConfig) -> None:
+        super().__init__()
+        self.config = network
+        self.attention = SpatialAttention(network)
+        self.head = ActionHead(network)
+
+    def forward(self, images: torch.Tensor, joint_history: torch.Tensor) -> torch.Tensor:
+        centroid = attention_centroid(self.attention(images), self.config.argmax_tolerance)
+        return self.head(centroid, joint_history)
+
+
+def images_to_input(images_uint8: torch.Tensor, device: torch.device) -> torch.Tensor:
+    """uint8 (batch, 3, H, W) to float in [0, 1], channels_last (1.4-1.9x faster on CPU)."""
+    return (
+        images_uint8.to(device, non_blocking=True)
+        .float()
+        .div_(255.0)
+        .contiguous(memory_format=torch.channels_last)
+    )
