@@ -1,13 +1,15 @@
 """Headless labeling steps: import the simulation's ground-truth bowl boxes as
-pre-annotations, and mark frames verified. The whole-pipeline command calls these."""
+pre-annotations, and mark frames verified. The whole-pipeline command calls the first two;
+the web app calls the store-level pair beneath them."""
 
 from __future__ import annotations
 
-from collections.abc import Iterable
+from collections.abc import Iterable, Sequence
 from dataclasses import replace
 from pathlib import Path
 
-from collector.recording_reader import open_recording
+from collector.bowl_box import BoxPx
+from collector.recording_reader import Recording, open_recording
 from labeler.annotation import DEFAULT_CLASS, BoxSource, FrameAnnotation, LabeledBox
 from labeler.recording_paths import recording_id
 from labeler.store import AnnotationStore, default_db_path
@@ -19,17 +21,9 @@ def preannotate_from_ground_truth(recordings_folder: Path, recording_path: Path)
     by an earlier run, are left alone. Returns the number of frames pre-annotated."""
     name = recording_id(recordings_folder, recording_path)
     with open_recording(recording_path) as recording:
-        truth = {index: recording.bowl_box(index) for index in range(len(recording))}
-
-    def pre_annotate(current: FrameAnnotation) -> FrameAnnotation | None:
-        if current.version != 0:
-            return None
-        box = truth[current.frame_index]
-        boxes = () if box is None else (LabeledBox(box, DEFAULT_CLASS, BoxSource.PRE),)
-        return replace(current, boxes=boxes)
-
+        truth = ground_truth_boxes(recording)
     with AnnotationStore(default_db_path(recordings_folder)) as store:
-        return len(store.update_frames(name, truth, pre_annotate))
+        return preannotate_in_store(store, name, truth)
 
 
 def verify_frames(
@@ -41,12 +35,37 @@ def verify_frames(
     with open_recording(recording_path) as recording:
         frame_count = len(recording)
     indices = range(frame_count) if frame_indices is None else list(frame_indices)
+    with AnnotationStore(default_db_path(recordings_folder)) as store:
+        return verify_in_store(store, name, frame_count, indices)
+
+
+def ground_truth_boxes(recording: Recording) -> list[BoxPx | None]:
+    """The recorded bowl box of every frame (None where the bowl was out of view)."""
+    return [recording.bowl_box(index) for index in range(len(recording))]
+
+
+def preannotate_in_store(
+    store: AnnotationStore, recording: str, truth: Sequence[BoxPx | None]
+) -> int:
+    def pre_annotate(current: FrameAnnotation) -> FrameAnnotation | None:
+        if current.version != 0:
+            return None
+        box = truth[current.frame_index]
+        boxes = () if box is None else (LabeledBox(box, DEFAULT_CLASS, BoxSource.PRE),)
+        return replace(current, boxes=boxes)
+
+    return len(store.update_frames(recording, range(len(truth)), pre_annotate))
+
+
+def verify_in_store(
+    store: AnnotationStore, recording: str, frame_count: int, frame_indices: Iterable[int]
+) -> int:
+    indices = list(frame_indices)
     outside = [index for index in indices if not 0 <= index < frame_count]
     if outside:
-        raise IndexError(f"{recording_path}: frames {outside[:5]} outside 0..{frame_count - 1}")
+        raise IndexError(f"{recording}: frames {outside[:5]} outside 0..{frame_count - 1}")
 
     def verify(current: FrameAnnotation) -> FrameAnnotation | None:
         return None if current.verified else replace(current, verified=True)
 
-    with AnnotationStore(default_db_path(recordings_folder)) as store:
-        return len(store.update_frames(name, indices, verify))
+    return len(store.update_frames(recording, indices, verify))

@@ -7,9 +7,12 @@ leaves the folder (`..`, absolute paths, links to files outside) is refused.
 
 from __future__ import annotations
 
+import re
 from pathlib import Path, PurePosixPath
 
 from collector import contract
+
+_FRAME_IMAGE_NAME = re.compile(r"(?P<stem>.+)_(?P<index>\d{6,})\.(?:jpg|jpeg|png)", re.IGNORECASE)
 
 
 class RecordingPathError(ValueError):
@@ -43,3 +46,18 @@ def resolve_recording_name(recordings_folder: Path, name: str) -> Path:
     if not resolved.is_file():
         raise RecordingPathError(f"{name!r}: no such recording")
     return resolved
+
+
+def frame_image_name(recording: str, frame_index: int) -> str:
+    """The file name of an exported frame: `ep0001_000012.jpg` (`/` in names becomes `__`)."""
+    stem = recording.removesuffix(contract.RECORDING_SUFFIX).replace("/", "__")
+    return f"{stem}_{frame_index:06d}.jpg"
+
+
+def parse_frame_image_name(file_name: str) -> tuple[str, int] | None:
+    """(recording name, frame index) of an exported frame's file name, or None."""
+    match = _FRAME_IMAGE_NAME.fullmatch(file_name)
+    if match is None:
+        return None
+    recording = match["stem"].replace("__", "/") + contract.RECORDING_SUFFIX
+    return recording, int(match["index"])

@@ -1,0 +1,113 @@
+"""Import a LabelImg Pascal VOC folder onto the recordings' frames, all or nothing.
+
+A VOC file matches a frame through its image file name as the export writes it
+(`<recording stem>_<frame index>.jpg`). Every problem (unreadable XML, no matching
+recording or frame, a different image size, an unknown class, a box outside the image, a
+frame given twice) is reported, and when there is any, nothing is imported.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass, replace
+from pathlib import Path
+
+from collector.recording_types import RecordingError
+from labeler.annotation import BoxSource, FrameAnnotation, LabeledBox, box_problem
+from labeler.frame_source import FrameSource
+from labeler.recording_paths import (
+    RecordingPathError,
+    parse_frame_image_name,
+    resolve_recording_name,
+)
+from labeler.store import AnnotationStore
+from labeler.voc import VocAnnotation, VocError, parse_voc
+
+
+@dataclass(frozen=True)
+class VocDocument:
+    name: str  # the XML file's name, for messages
+    xml: str
+
+
+@dataclass(frozen=True)
+class ImportReport:
+    imported_frames: int
+    problems: tuple[str, ...]  # one line each; nothing was imported when there are any
+
+
+def read_voc_folder(folder: Path) -> list[VocDocument]:
+    """Every `*.xml` file of a folder, by name."""
+    return [VocDocument(p.name, p.read_text()) for p in sorted(folder.glob("*.xml"))]
+
+
+def import_voc(
+    recordings_folder: Path,
+    store: AnnotationStore,
+    frames: FrameSource,
+    documents: Sequence[VocDocument],
+) -> ImportReport:
+    classes = set(store.classes())
+    planned: dict[tuple[str, int], VocAnnotation] = {}
+    problems: list[str] = []
+    for document in documents:
+        try:
+            voc = parse_voc(document.xml)
+        except VocError as error:
+            problems.append(f"{document.name}: {error}")
+            continue
+        target, problem = _match(recordings_folder, frames, voc)
+        problems += [f"{document.name}: {p}" for p in _box_problems(voc, classes)]
+        if problem is not None:
+            problems.append(f"{document.name}: {problem}")
+        elif target in planned:
+            problems.append(f"{document.name}: frame {target[1]} of {target[0]} given twice")
+        else:
+            planned[target] = voc
+    if problems:
+        return ImportReport(0, tuple(problems))
+    for recording in sorted({name for name, _ in planned}):
+
+        def imported(current: FrameAnnotation, recording: str = recording) -> FrameAnnotation:
+            voc = planned[(recording, current.frame_index)]
+            boxes = tuple(LabeledBox(o.box, o.class_name, BoxSource.IMPORTED) for o in voc.objects)
+            return replace(current, boxes=boxes, verified=voc.verified)
+
+        indices = sorted(index for name, index in planned if name == recording)
+        store.update_frames(recording, indices, imported)
+    return ImportReport(len(planned), ())
+
+
+def _match(
+    recordings_folder: Path, frames: FrameSource, voc: VocAnnotation
+) -> tuple[tuple[str, int], str | None]:
+    parsed = parse_frame_image_name(voc.filename)
+    if parsed is None:
+        return ("", 0), f"image {voc.filename!r} is not named <recording>_<frame>.jpg"
+    recording, index = parsed
+    try:
+        path = resolve_recording_name(recordings_folder, recording)
+        frame_count, width_px, height_px = frames.read(
+            path, lambda r: (len(r), r.camera.width_px, r.camera.height_px)
+        )
+    except (RecordingPathError, RecordingError) as error:
+        return parsed, f"image {voc.filename!r} matches no readable recording ({error})"
+    if index >= frame_count:
+        return parsed, f"{recording} has no frame {index} ({frame_count} frames)"
+    if (voc.width_px, voc.height_px) != (width_px, height_px):
+        return parsed, (
+            f"image size {voc.width_px}x{voc.height_px} is not the recording's "
+            f"{width_px}x{height_px}"
+        )
+    return parsed, None
+
+
+def _box_problems(voc: VocAnnotation, classes: set[str]) -> list[str]:
+    problems = []
+    for number, voc_object in enumerate(voc.objects, start=1):
+        if voc_object.class_name not in classes:
+            problems.append(f"object {number}: unknown class {voc_object.class_name!r}")
+        problem = box_problem(voc_object.box, voc.width_px, voc.height_px)
+        if problem is not None:
+            problems.append(f"object {number}: {problem}")
+    return problems
