@@ -11,7 +11,7 @@ const sameState = (a, b) => JSON.stringify(snapshot(a)) === JSON.stringify(snaps
 export class FrameEditor {
   constructor(canvas, ui) {
     this.canvas = canvas;
-    this.ui = ui; // showFrame(editor), showStatus(text, kind), showConflict(conflict | null)
+    this.ui = ui; // showFrame(editor), showStatus(text, kind), showConflict(conflict | null), showSaved()
     this.history = new EditHistory(200);
     this.saving = Promise.resolve();
     this.pendingSaves = 0;
@@ -109,7 +109,10 @@ export class FrameEditor {
     this.ui.showStatus("saving…", "busy");
     this.saving = this.saving.then(() => this.save(index)).finally(() => {
       this.pendingSaves -= 1;
-      if (this.pendingSaves === 0 && !this.conflict) this.ui.showStatus("all changes saved", "ok");
+      if (this.pendingSaves === 0 && !this.conflict) {
+        this.ui.showStatus("all changes saved", "ok");
+        this.ui.showSaved();
+      }
     });
   }
 
@@ -120,6 +123,7 @@ export class FrameEditor {
       const saved = await api("PUT", `${recordingUrl(this.name)}/frames/${index}`, body);
       const latest = this.frame(index);
       this.frames.set(index, { ...latest, version: saved.version, updated_utc: saved.updated_utc });
+      if (index === this.index) this.ui.showFrame(this);
     } catch (error) {
       if (error instanceof ConflictError) {
         this.conflict = { index, mine: local, theirs: error.current };
@@ -239,6 +243,7 @@ export class FrameEditor {
       if (!sameState(old, after)) changes.push({ index, before: snapshot(old), after: snapshot(after) });
     }
     if (changes.length) this.history.record(changes);
+    this.ui.showSaved();
     this.ui.showStatus(`${action}: ${result.frames_changed} frames changed`, "ok");
   }
 

@@ -15,7 +15,13 @@ const canvas = new FrameCanvas($("frame-canvas"), {
   onChanged: (index, box) => editor.changeBox(index, box),
   onSelected: (index) => editor.select(index),
 });
-const editor = new FrameEditor(canvas, { showFrame, showStatus, showConflict });
+const editor = new FrameEditor(canvas, { showFrame, showStatus, showConflict, showSaved });
+let listRefresh = null;
+
+function showSaved() {
+  clearTimeout(listRefresh);
+  listRefresh = setTimeout(loadRecordings, 1500);
+}
 
 function showStatus(text, kind) {
   $("status").textContent = text;
@@ -41,7 +47,9 @@ function showFrame(ed) {
   const frame = ed.current;
   $("frame-label").textContent = `frame ${ed.index + 1} / ${ed.frameCount}`;
   const flags = $("frame-flags");
-  flags.textContent = frame.verified ? "VERIFIED" : frame.version === 0 ? "unlabeled" : "not verified";
+  const count = frame.boxes.length === 1 ? "1 box" : `${frame.boxes.length} boxes`;
+  const labeled = frame.version === 0 && !frame.boxes.length ? "unlabeled" : count;
+  flags.textContent = `${labeled} · ${frame.verified ? "VERIFIED" : "not verified"}`;
   flags.className = frame.verified ? "verified" : "";
   $("class-label").textContent = `class: ${ed.className}`;
   $("scrubber").max = String(ed.frameCount - 1);

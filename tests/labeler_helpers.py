@@ -1,0 +1,74 @@
+"""Shared pieces of the labeler tests: a real app over a folder of synthetic recordings,
+and a real server process on loopback."""
+
+from __future__ import annotations
+
+import socket
+import subprocess
+import sys
+import time
+import urllib.request
+from collections.abc import Iterator
+from contextlib import contextmanager
+from pathlib import Path
+from typing import Any
+
+from fastapi.testclient import TestClient
+
+from labeler.app import create_app
+from labeler.config import LabelerConfig
+
+HOST = "127.0.0.1"
+PORT = 8765
+BASE_URL = f"http://{HOST}:{PORT}"
+
+
+def box(x_min: float, y_min: float, x_max: float, y_max: float, **overrides: Any) -> dict:
+    values = {"x_min": x_min, "y_min": y_min, "x_max": x_max, "y_max": y_max}
+    return {**values, "class_name": "bowl", "source": "hand", **overrides}
+
+
+def save_body(boxes: list[dict], base_version: int, verified: bool = False) -> dict:
+    return {"boxes": boxes, "verified": verified, "base_version": base_version}
+
+
+@contextmanager
+def labeler_client(folder: Path, **config: Any) -> Iterator[TestClient]:
+    """The real app, started and stopped, with requests addressed to 127.0.0.1:8765."""
+    app = create_app(LabelerConfig(folder, HOST, PORT, **config))
+    with TestClient(app, base_url=BASE_URL) as client:
+        yield client
+
+
+def free_port() -> int:
+    with socket.socket() as probe:
+        probe.bind((HOST, 0))
+        return probe.getsockname()[1]
+
+
+@contextmanager
+def labeler_server(folder: Path) -> Iterator[tuple[subprocess.Popen, str]]:
+    """`avil-label folder` as its own process on a free loopback port: (process, base URL)."""
+    port = free_port()
+    command = [sys.executable, "-c", "from labeler.cli import main; main()"]
+    process = subprocess.Popen([*command, str(folder), "--port", str(port)])
+    base_url = f"http://{HOST}:{port}"
+    try:
+        _wait_until_serving(base_url, process)
+        yield process, base_url
+    finally:
+        if process.poll() is None:
+            process.terminate()
+        process.wait(timeout=10)
+
+
+def _wait_until_serving(base_url: str, process: subprocess.Popen) -> None:
+    for _attempt in range(200):
+        if process.poll() is not None:
+            raise RuntimeError(f"avil-label exited with {process.returncode}")
+        try:
+            with urllib.request.urlopen(f"{base_url}/api/classes", timeout=1):
+                return
+        except OSError:
+            time.sleep(0.05)
+    raise RuntimeError("avil-label did not start serving")
