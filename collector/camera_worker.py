@@ -16,7 +16,7 @@ from dataclasses import dataclass
 import mujoco
 import numpy as np
 
-from collector.render import SceneCamera
+from collector.render import SceneCamera, pose_at
 from collector.scene import Scene
 
 
@@ -86,10 +86,7 @@ class CameraWorker:
             camera = SceneCamera(self._scene)
             while (request := self._requests.get()) is not None:
                 frame_index, qpos = request
-                data.qpos[:] = qpos
-                mujoco.mj_kinematics(model, data)
-                mujoco.mj_comPos(model, data)  # lights that track a body need its COM
-                mujoco.mj_camlight(model, data)
+                pose_at(model, data, qpos)
                 self._results.put(self._frame(frame_index, camera.render_rgb(data), data))
                 self._requests.task_done()
         except BaseException as error:  # surfaced to the caller by ready()/drain()

@@ -28,6 +28,18 @@ def _check_gl_backend() -> None:
         )
 
 
+def pose_at(model: mujoco.MjModel, data: mujoco.MjData, qpos: np.ndarray) -> None:
+    """Set `data` to the configuration `qpos` with everything a render needs computed.
+
+    A stepped `MjData` holds positions of the step before its `qpos`; a snapshot posed
+    this way shows exactly the state `qpos` describes.
+    """
+    data.qpos[:] = qpos
+    mujoco.mj_kinematics(model, data)
+    mujoco.mj_comPos(model, data)  # lights that track a body need its COM
+    mujoco.mj_camlight(model, data)
+
+
 class SceneCamera:
     """Renders the scene camera as RGB or as a per-pixel geom-id segmentation."""
 
