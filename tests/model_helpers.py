@@ -22,9 +22,7 @@ from tests.recording_helpers import camera, writer_config
 
 WIDTH_PX, HEIGHT_PX = 64, 48  # camera frames
 BOWL_RADII_PX = (9.0, 6.0)  # the blob's half width and half height
-TINY_NETWORK = NetworkConfig(
-    image_width_px=32, image_height_px=24, conv_widths=(8, 8, 8, 8), hidden_dim=64
-)
+TINY_NETWORK = NetworkConfig(image_width_px=32, image_height_px=24, conv_widths=(8, 8, 8, 8))
 TIP = SpoonTipPose((0.3, 0.1, 0.2), (0.0, 0.0, 0.0, 1.0))
 FOOD = FoodState(10, 0, 0, 0)
 
