@@ -1,0 +1,152 @@
+"""The real page in headless Debian chromium: draw with the mouse, use the keys, reload."""
+
+from __future__ import annotations
+
+import json
+import shutil
+import urllib.request
+from collections.abc import Iterator
+from pathlib import Path
+
+import pytest
+
+from tests.labeler_helpers import labeler_server
+from tests.recording_helpers import write_episode
+
+playwright_api = pytest.importorskip("playwright.sync_api")
+pytestmark = pytest.mark.browser
+
+ARTIFACTS = Path(__file__).resolve().parents[1] / "artifacts"
+CHROMIUM_ARGS = [
+    "--headless",
+    "--no-sandbox",
+    "--disable-gpu",
+    "--disable-quic",
+    "--no-first-run",
+    "--disable-background-networking",
+    "--disable-component-update",
+    "--disable-sync",
+    "--enable-unsafe-swiftshader",
+]
+SCRIPT_CLASS = '<img src=x onerror="window.injected=1">'
+
+
+@pytest.fixture
+def browser_context(tmp_path: Path) -> Iterator:
+    chromium = shutil.which("chromium")
+    if chromium is None:
+        pytest.skip("Debian chromium is not installed")
+    with playwright_api.sync_playwright() as playwright:
+        context = playwright.chromium.launch_persistent_context(
+            tmp_path / "profile",
+            executable_path=chromium,
+            args=CHROMIUM_ARGS,
+            headless=True,
+            viewport={"width": 1280, "height": 800},
+        )
+        yield context
+        context.close()
+
+
+def api_json(base_url: str, path: str, method: str = "GET", body: dict | None = None) -> dict:
+    data = None if body is None else json.dumps(body).encode()
+    request = urllib.request.Request(
+        f"{base_url}{path}", data=data, method=method, headers={"Content-Type": "application/json"}
+    )
+    with urllib.request.urlopen(request, timeout=10) as response:
+        return json.load(response)
+
+
+def open_page(context, base_url: str, hash_part: str = ""):
+    page = context.new_page()
+    errors: list[str] = []
+    page.on("pageerror", lambda error: errors.append(str(error)))
+    page.on("dialog", lambda dialog: errors.append(f"dialog: {dialog.message}"))
+    page.goto(f"{base_url}/{hash_part}")
+    page.wait_for_function("() => window.avilLabeler && window.avilLabeler.ready")
+    return page, errors
+
+
+def wait_saved(page) -> None:
+    page.wait_for_function("() => window.avilLabeler.editor.pendingSaves === 0")
+
+
+def test_draw_keys_reload_and_conflict(tmp_path: Path, browser_context) -> None:
+    recordings = tmp_path / "recordings"
+    recordings.mkdir()
+    write_episode(recordings, "ep", range(20))
+    with labeler_server(recordings) as (_process, base_url):
+        api_json(base_url, "/api/classes", "PUT", {"classes": ["bowl", SCRIPT_CLASS]})
+        page, errors = open_page(browser_context, base_url)
+        page.click("#recordings tbody tr")
+        page.wait_for_function("() => window.avilLabeler.editor.name === 'ep.mcap'")
+        assert page.locator("#classes li").nth(1).text_content().startswith(f"2: {SCRIPT_CLASS}")
+
+        # w, then a mouse drag: a box in image pixels under the dragged rectangle
+        rect = page.locator("#frame-canvas").bounding_box()
+        scale = min(int(rect["width"]) / 320, int(rect["height"]) / 240)
+        left = rect["x"] + (int(rect["width"]) - 320 * scale) / 2
+        top = rect["y"] + (int(rect["height"]) - 240 * scale) / 2
+        page.keyboard.press("w")
+        page.mouse.move(left + 40 * scale, top + 30 * scale)
+        page.mouse.down()
+        page.mouse.move(left + 160 * scale, top + 150 * scale, steps=6)
+        page.mouse.up()
+        wait_saved(page)
+        drawn = api_json(base_url, "/api/recordings/ep.mcap/annotations")["frames"]["0"]
+        assert drawn["version"] == 1 and drawn["boxes"][0]["source"] == "hand"
+        corners = [drawn["boxes"][0][k] for k in ("x_min", "y_min", "x_max", "y_max")]
+        assert corners == pytest.approx([40, 30, 160, 150], abs=1.0)
+
+        page.keyboard.press("ArrowRight")  # the new box is selected: nudge it 1 px
+        page.keyboard.press("d")  # frame 1: the box carries forward
+        page.keyboard.press("Space")  # verify frame 1, go to frame 2 (carried again)
+        page.keyboard.press("Tab")
+        page.keyboard.press("Delete")  # frame 2: no box
+        page.keyboard.press("Control+z")  # undo the delete
+        page.keyboard.press("Control+s")
+        wait_saved(page)
+        frames = api_json(base_url, "/api/recordings/ep.mcap/annotations")["frames"]
+        assert frames["0"]["boxes"][0]["x_min"] == pytest.approx(corners[0] + 1)
+        assert frames["1"]["verified"] and frames["1"]["boxes"][0]["source"] == "carried"
+        assert len(frames["2"]["boxes"]) == 1 and not frames["2"]["verified"]
+        assert page.text_content("#frame-label") == "frame 3 / 20"
+
+        page.keyboard.press("?")
+        assert page.locator("#help").is_visible()
+        assert "Ctrl+V" in page.text_content("#help") and "Shift+Space" in page.text_content(
+            "#help"
+        )
+        page.keyboard.press("Escape")
+        assert not page.locator("#help").is_visible()
+
+        page.reload()
+        page.wait_for_function("() => window.avilLabeler && window.avilLabeler.ready")
+        assert page.text_content("#frame-label") == "frame 3 / 20"
+        page.keyboard.press("Home")
+        assert page.evaluate("window.avilLabeler.editor.current.boxes.length") == 1
+        assert "1 box" in page.text_content("#frame-flags")
+        ARTIFACTS.mkdir(exist_ok=True)
+        page.screenshot(path=str(ARTIFACTS / "labeler_browser.png"))
+
+        # a second tab saves frame 0 first: this tab's stale edit shows a conflict
+        other, other_errors = open_page(browser_context, base_url, "#recording=ep.mcap&frame=0")
+        other.keyboard.press("Tab")
+        other.keyboard.press("Delete")
+        wait_saved(other)
+        page.keyboard.press("Tab")
+        page.keyboard.press("ArrowDown")
+        page.wait_for_selector("#conflict:not([hidden])")
+        assert "changed elsewhere" in page.text_content("#conflict-text")
+        assert (
+            api_json(base_url, "/api/recordings/ep.mcap/annotations")["frames"]["0"]["boxes"] == []
+        )
+        page.click("#conflict-mine")
+        wait_saved(page)
+        assert (
+            len(api_json(base_url, "/api/recordings/ep.mcap/annotations")["frames"]["0"]["boxes"])
+            == 1
+        )
+
+        assert page.evaluate("window.injected === undefined")
+        assert errors == [] and other_errors == []
