@@ -138,6 +138,7 @@ def create_app(config: LabelerConfig) -> FastAPI:
                 "width_px": width_px,
                 "height_px": height_px,
                 "classes": store.classes(),
+                "preannotate_on_open": config.preannotate_on_open,
                 "frames": {str(i): a.to_dict() for i, a in saved.items()},
             },
             headers=_NO_STORE,

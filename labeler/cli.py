@@ -32,6 +32,7 @@ class ServeArgs:
     port: int
     allow_remote: bool
     token: str | None
+    no_preannotate: bool
 
 
 def labeler_config(args: ServeArgs) -> LabelerConfig:
@@ -42,7 +43,13 @@ def labeler_config(args: ServeArgs) -> LabelerConfig:
         raise UsageError(f"--host {args.host}: binding off loopback needs --allow-remote")
     if not is_loopback(args.host) and (args.token is None or len(args.token) < MIN_TOKEN_CHARS):
         raise UsageError(f"--host {args.host}: needs --token of at least {MIN_TOKEN_CHARS} chars")
-    return LabelerConfig(args.recordings_folder, args.host, args.port, args.token)
+    return LabelerConfig(
+        args.recordings_folder,
+        args.host,
+        args.port,
+        args.token,
+        preannotate_on_open=not args.no_preannotate,
+    )
 
 
 def serve(config: LabelerConfig) -> None:
@@ -59,6 +66,11 @@ def parse_args(argv: list[str] | None = None) -> ServeArgs:
     parser.add_argument("--port", type=int, default=8765)
     parser.add_argument("--allow-remote", action="store_true", help="allow a non-loopback host")
     parser.add_argument("--token", help="token every request must carry (needed off loopback)")
+    parser.add_argument(
+        "--no-preannotate",
+        action="store_true",
+        help="open never-labeled recordings empty instead of with their ground-truth boxes",
+    )
     namespace = parser.parse_args(argv)
     return ServeArgs(**vars(namespace))
 

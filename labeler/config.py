@@ -21,6 +21,7 @@ class LabelerConfig:
     max_body_bytes: int = 4 * 1024 * 1024  # larger request bodies get 413
     db_path: Path | None = None  # None: `default_db_path(recordings_folder)`
     export_folder: Path | None = None  # None: `<recordings_folder>/exports`
+    preannotate_on_open: bool = True  # the page pre-annotates a never-labeled recording it opens
 
     @property
     def database(self) -> Path:

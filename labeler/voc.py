@@ -74,8 +74,10 @@ def parse_voc(xml_text: str | bytes) -> VocAnnotation:
     """Read one VOC document (entity expansion and external references are refused)."""
     try:
         root = SafeElementTree.fromstring(xml_text)
-    except (ElementTree.ParseError, DefusedXmlException) as error:
+    except ElementTree.ParseError as error:
         raise VocError(f"not well-formed XML: {error}") from error
+    except DefusedXmlException as error:
+        raise VocError(f"XML with entity declarations or external references: {error}") from error
     if root.tag != "annotation":
         raise VocError(f"root element is <{root.tag}>, not <annotation>")
     objects = []

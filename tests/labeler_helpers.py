@@ -47,11 +47,11 @@ def free_port() -> int:
 
 
 @contextmanager
-def labeler_server(folder: Path) -> Iterator[tuple[subprocess.Popen, str]]:
+def labeler_server(folder: Path, *options: str) -> Iterator[tuple[subprocess.Popen, str]]:
     """`avil-label folder` as its own process on a free loopback port: (process, base URL)."""
     port = free_port()
     command = [sys.executable, "-c", "from labeler.cli import main; main()"]
-    process = subprocess.Popen([*command, str(folder), "--port", str(port)])
+    process = subprocess.Popen([*command, str(folder), "--port", str(port), *options])
     base_url = f"http://{HOST}:{port}"
     try:
         _wait_until_serving(base_url, process)

@@ -71,6 +71,7 @@ def test_annotations_frames_and_masks(folder: Path) -> None:
             "width_px": 320,
             "height_px": 240,
             "classes": ["bowl"],
+            "preannotate_on_open": True,
             "frames": {},
         }
         jpeg = client.get(f"{EP}/frames/7.jpg")

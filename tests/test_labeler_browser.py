@@ -75,7 +75,7 @@ def test_draw_keys_reload_and_conflict(tmp_path: Path, browser_context) -> None:
     recordings = tmp_path / "recordings"
     recordings.mkdir()
     write_episode(recordings, "ep", range(20))
-    with labeler_server(recordings) as (_process, base_url):
+    with labeler_server(recordings, "--no-preannotate") as (_process, base_url):
         api_json(base_url, "/api/classes", "PUT", {"classes": ["bowl", SCRIPT_CLASS]})
         page, errors = open_page(browser_context, base_url)
         page.click("#recordings tbody tr")
@@ -150,3 +150,25 @@ def test_draw_keys_reload_and_conflict(tmp_path: Path, browser_context) -> None:
 
         assert page.evaluate("window.injected === undefined")
         assert errors == [] and other_errors == []
+
+
+def test_a_recording_opens_pre_annotated_and_verifies_one_key_per_frame(
+    tmp_path: Path, browser_context
+) -> None:
+    write_episode(tmp_path, "ep", range(6))
+    with labeler_server(tmp_path) as (_process, base_url):
+        page, errors = open_page(browser_context, base_url, "#recording=ep.mcap&frame=0")
+        page.wait_for_function("() => window.avilLabeler.editor.frames.size === 6")
+        for _frame in range(3):
+            page.keyboard.press("Space")
+        wait_saved(page)
+        frames = api_json(base_url, "/api/recordings/ep.mcap/annotations")["frames"]
+        assert [frames[str(i)]["verified"] for i in range(6)] == [True] * 3 + [False] * 3
+        assert [b["source"] for b in frames["0"]["boxes"]] == ["pre"]
+        assert frames["4"]["boxes"] == []  # the helper's bowl is out of view at frame 4
+        page.keyboard.press("End")
+        page.keyboard.press("Shift+Space")
+        page.wait_for_function("() => window.avilLabeler.editor.frame(5).verified")
+        frames = api_json(base_url, "/api/recordings/ep.mcap/annotations")["frames"]
+        assert all(frames[str(i)]["verified"] for i in range(6))
+        assert errors == []

@@ -36,6 +36,7 @@ export class FrameEditor {
     this.images.clear();
     this.index = -1;
     this.goTo(Math.min(Math.max(0, frameIndex), this.frameCount - 1));
+    if (data.preannotate_on_open && this.frames.size === 0) await this.serverAction("preannotate");
   }
 
   async reload() {
