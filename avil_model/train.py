@@ -21,7 +21,12 @@ import torch
 from torch.nn.parallel import DistributedDataParallel
 
 from avil_model import run_files
-from avil_model.checkpoint import read_model, read_train_state, write_checkpoint
+from avil_model.checkpoint import (
+    CHECKPOINTS_DIR,
+    read_model,
+    read_train_state,
+    write_checkpoint,
+)
 from avil_model.config import TrainConfig
 from avil_model.distributed import Processes, start_processes, stop_processes
 from avil_model.episodes import Episode, LabelSource, labeler_source, load_episodes
@@ -48,7 +53,7 @@ OVERLAY_FRAMES = 8
 @dataclass(frozen=True)
 class RunResult:
     run_dir: Path
-    checkpoint: Path  # the final checkpoint folder
+    checkpoint: Path | None  # the final checkpoint folder
     rows: list[dict[str, Any]]  # metrics.csv as dicts
     quality: AttentionQuality  # f1 on the validation episodes' labeled frames
 
@@ -163,7 +168,9 @@ class _Run:
     def _save(
         self, position: Position, tally: EpochTally, optimizer: torch.optim.Optimizer
     ) -> None:
+        name = f"s{position.stage}-e{position.epoch:04d}-b{position.step:06d}"
         if not self.processes.is_main:
+            self.checkpoint = self.config.output / CHECKPOINTS_DIR / name
             return
         tensors, param_groups = optimizer_tensors(optimizer)
         state = {
@@ -173,7 +180,6 @@ class _Run:
             "world_size": self.processes.world_size,
             "optimizer": param_groups,
         }
-        name = f"s{position.stage}-e{position.epoch:04d}-b{position.step:06d}"
         self.checkpoint = write_checkpoint(
             self.config.output,
             name,
@@ -229,7 +235,6 @@ class _Run:
         return Position(**state["position"]), EpochTally(**state["tally"]), state_tensors, state
 
     def _finish(self) -> RunResult:
-        assert self.checkpoint is not None
         logits, centroids, quality = validation_attention(
             self.model.attention, self.validation, self.config, self.device
         )
