@@ -37,21 +37,22 @@ class Action(enum.Enum):
 @dataclass(frozen=True)
 class Shortcut:
     action: Action
-    hotkey: str  # a viser hotkey name: a letter, a digit, "space", "enter", ...
+    hotkey: str  # a viser hotkey name: an upper-case letter or a digit
     key_label: str  # as shown on the page
 
 
 SHORTCUTS: tuple[Shortcut, ...] = (
-    Shortcut(Action.TOGGLE_RECORDING, "space", "Space"),
-    Shortcut(Action.SAVE, "enter", "Enter"),
-    Shortcut(Action.DISCARD, "backspace", "Backspace"),
-    Shortcut(Action.RERECORD, "R", "R"),
+    Shortcut(Action.TOGGLE_RECORDING, "R", "R"),
+    Shortcut(Action.SAVE, "S", "S"),
+    Shortcut(Action.DISCARD, "D", "D"),
+    Shortcut(Action.RERECORD, "E", "E"),
     Shortcut(Action.RESET, "N", "N"),
     Shortcut(Action.SCORE_AUTO, "A", "A"),
     Shortcut(Action.SCORE_1, "1", "1"),
     Shortcut(Action.SCORE_07, "7", "7"),
     Shortcut(Action.SCORE_0, "0", "0"),
 )
+"""Letters and digits only: Space and Enter would also press the button that has focus."""
 SCORE_CHOICES: dict[str, float | None] = {"auto": None, "1": 1.0, "0.7": 0.7, "0": 0.0}
 SCORE_OF_ACTION: dict[Action, str] = {
     Action.SCORE_AUTO: "auto",

@@ -25,6 +25,7 @@ from collector.recovery import RecoveryResult, recover_folder
 from collector.scene_config import SceneConfig
 from collector.teleop_gui import (
     SCORE_OF_ACTION,
+    SHORTCUTS,
     Action,
     TeleopGui,
     build_gui,
@@ -51,6 +52,8 @@ class TeleopServerConfig:
     camera_view_hz: float = 5.0  # the camera image shown beside the 3D view
     status_hz: float = 4.0
     gizmo_scale_m: float = 0.18
+    view_from_m: tuple[float, float, float] = (0.85, 1.25, 0.75)  # the page's first viewpoint
+    view_at_m: tuple[float, float, float] = (-0.05, 0.35, 0.20)
 
 
 class TeleopServer:
@@ -64,6 +67,8 @@ class TeleopServer:
         self.latency = LatencyLog()
         self.server = viser.ViserServer(host=config.host, port=config.port, verbose=False)
         self.server.scene.set_up_direction("+z")
+        self.server.initial_camera.position = config.view_from_m
+        self.server.initial_camera.look_at = config.view_at_m
         self._actions: queue.Queue[Action] = queue.Queue()
         self._gizmo_lock = threading.Lock()
         self._gizmo_goal: tuple[np.ndarray, np.ndarray, float] | None = None
@@ -203,24 +208,29 @@ class TeleopServer:
         if action is Action.TOGGLE_RECORDING:
             if session.state is EpisodeState.RECORDING:
                 score = session.stop()
-                self._message = f"Stopped: automatic score {score:g}. Save [Enter] or discard."
-                gui.toggle_button.label = "Start recording [Space]"
+                self._message = (
+                    f"Stopped: automatic score {score:g}. "
+                    f"Save [{_key(Action.SAVE)}] or discard [{_key(Action.DISCARD)}]."
+                )
+                gui.toggle_button.label = f"Start recording [{_key(Action.TOGGLE_RECORDING)}]"
                 return
             self._restart(lambda config: session.start(config))
-            gui.toggle_button.label = "Stop recording [Space]"
+            gui.toggle_button.label = f"Stop recording [{_key(Action.TOGGLE_RECORDING)}]"
             self._message = "Recording."
         elif action is Action.SAVE:
-            path = session.save(gui.score_override)
+            override = gui.score_override
+            path = session.save(override)
             gui.score.value = "auto"
-            self._message = f"Saved {path.name}"
+            scored = "" if override is None else f", override {override:g}"
+            self._message = f"Saved {path.name} (score {session.last_auto_score:g}{scored})"
             self._refresh_catalog()
         elif action is Action.DISCARD:
             session.discard()
-            gui.toggle_button.label = "Start recording [Space]"
+            gui.toggle_button.label = f"Start recording [{_key(Action.TOGGLE_RECORDING)}]"
             self._message = "Discarded."
         elif action is Action.RERECORD:
             self._restart(lambda config: session.rerecord(config))
-            gui.toggle_button.label = "Stop recording [Space]"
+            gui.toggle_button.label = f"Stop recording [{_key(Action.TOGGLE_RECORDING)}]"
             self._message = "Recording again."
         elif action is Action.RESET:
             if gui.randomise.value:
@@ -281,3 +291,7 @@ class TeleopServer:
     def _blank_image(self) -> np.ndarray:
         camera = self.session.scene.config.camera
         return np.zeros((camera.height_px, camera.width_px, 3), dtype=np.uint8)
+
+
+def _key(action: Action) -> str:
+    return next(shortcut.key_label for shortcut in SHORTCUTS if shortcut.action is action)

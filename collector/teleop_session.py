@@ -54,7 +54,8 @@ class TeleopSession:
         self.ik = ik or SpoonIK()
         self._limits = limits
         self.state = EpisodeState.IDLE
-        self.auto_score: float | None = None  # frozen at stop
+        self.auto_score: float | None = None  # frozen at stop, until saved or discarded
+        self.last_auto_score: float | None = None  # of the last saved episode
         self.last_saved: Path | None = None
         self._recorder: EpisodeRecorder | None = None
         self._recording_start_tick = 0
@@ -128,7 +129,7 @@ class TeleopSession:
         path = self._recorder.finish(Outcome(self.auto_score, score_override))
         self._recorder = None
         self.state = EpisodeState.IDLE
-        self.last_saved = path
+        self.last_saved, self.last_auto_score, self.auto_score = path, self.auto_score, None
         return path
 
     def discard(self) -> None:
