@@ -83,8 +83,8 @@ class TeleopServer:
         self.gui: TeleopGui = build_gui(
             self.server, config.scene, joint_range, self._blank_image(), self._actions.put
         )
-        for index, slider in enumerate(self.gui.joints):
-            slider.on_update(lambda event, index=index: self._on_joint_slider(event, index))
+        for slider in self.gui.joints:
+            slider.on_update(self._on_joint_slider)
         self._sync_joint_sliders()
         self._refresh_catalog()
 
@@ -132,15 +132,11 @@ class TeleopServer:
         if event.phase == "end":
             self._snap_requested.set()
 
-    def _on_joint_slider(self, event: viser.GuiEvent, index: int) -> None:
-        if event.client is None:  # the server moving the slider to follow the arm
+    def _on_joint_slider(self, event: viser.GuiEvent) -> None:
+        if event.client is None:  # the server moving the sliders to follow the arm
             return
+        goal = np.array([slider.value for slider in self.gui.joints], dtype=float)
         with self._gizmo_lock:
-            goal = (
-                self.session.sim.joint_targets_rad if self._joint_goal is None else self._joint_goal
-            )
-            goal = goal.copy()
-            goal[index] = float(event.target.value)
             self._joint_goal = goal
 
     def _run(self) -> None:
@@ -233,7 +229,7 @@ class TeleopServer:
             gui.toggle_button.label = f"Stop recording [{_key(Action.TOGGLE_RECORDING)}]"
             self._message = "Recording again."
         elif action is Action.RESET:
-            if gui.randomise.value:
+            if gui.randomise.value and session.state is EpisodeState.IDLE:
                 gui.seed.value = int(np.random.default_rng().integers(0, 1_000_000))
             self._restart(session.reset)
             self._message = "Scene reset."
@@ -274,7 +270,8 @@ class TeleopServer:
             session.auto_score,
             self._message,
         )
-        self._sync_joint_sliders()
+        if not session.controller.joint_goal_active:  # leave the sliders to the operator
+            self._sync_joint_sliders()
 
     def _refresh_catalog(self) -> None:
         self.gui.catalog.content = catalog_markdown(list_recordings(self.config.session.folder))

@@ -1,0 +1,112 @@
+"""The teleop session and CLI without a browser: episodes through their states, real files."""
+
+from __future__ import annotations
+
+import dataclasses
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from collector.recording_catalog import list_recordings
+from collector.recording_reader import open_recording
+from collector.recording_verify import verify_recording
+from collector.scene_config import SceneConfig
+from collector.teleop_cli import main
+from collector.teleop_gui import catalog_markdown, status_markdown
+from collector.teleop_session import EpisodeState, SessionConfig, TeleopSession
+
+SCENE = SceneConfig(food_pieces=10)
+
+
+@pytest.fixture
+def session(tmp_path: Path) -> TeleopSession:
+    return TeleopSession(SessionConfig(folder=tmp_path, operator="tester"), SCENE)
+
+
+def record_ticks(session: TeleopSession, ticks: int) -> None:
+    pos_m, rot = session.controller.goal_pose
+    session.controller.set_goal_pose(pos_m + np.array([0.0, 0.0, -0.05]), rot)
+    for _ in range(ticks):
+        session.tick()
+
+
+def test_start_stop_save_writes_a_valid_scored_episode(session: TeleopSession) -> None:
+    partial = session.start()
+    assert session.state is EpisodeState.RECORDING and partial.exists()
+    record_ticks(session, 60)
+    score = session.stop()
+    record_ticks(session, 30)  # the arm may move on in review; nothing more is recorded
+    path = session.save(score_override=0.7)
+    assert session.state is EpisodeState.IDLE and not partial.exists()
+    assert verify_recording(path).ok
+    with open_recording(path) as recording:
+        assert len(recording) == 31  # frame 0 and one every two 60 Hz ticks for 1 s
+        assert recording.metadata.outcome.score == score
+        assert recording.metadata.outcome.score_override == 0.7
+        tip_drop_m = recording.tip_pose(0).position_m[2] - recording.tip_pose(30).position_m[2]
+        assert tip_drop_m > 0.03
+
+
+def test_discard_and_rerecord_leave_only_the_kept_episode(session: TeleopSession) -> None:
+    session.start()
+    record_ticks(session, 10)
+    session.discard()
+    assert list(session.config.folder.iterdir()) == []
+    session.start()
+    record_ticks(session, 10)
+    session.stop()
+    session.rerecord()
+    record_ticks(session, 10)
+    session.stop()
+    kept = session.save()
+    assert [path.name for path in session.config.folder.iterdir()] == [kept.name]
+
+
+def test_reset_is_refused_while_recording_and_rebuilds_on_new_conditions(
+    session: TeleopSession,
+) -> None:
+    session.start()
+    with pytest.raises(RuntimeError, match="cannot reset the scene while recording"):
+        session.reset()
+    session.discard()
+    scene_before = session.scene
+    session.reset(dataclasses.replace(SCENE, bowl="PS", position="P3"))
+    assert session.scene is not scene_before and session.scene_config.bowl == "PS"
+    assert session.controller.sim is session.sim
+
+
+def test_starting_resets_the_arm_to_the_start_pose(session: TeleopSession) -> None:
+    record_ticks(session, 60)
+    moved = session.sim.joint_targets_rad
+    session.start()
+    assert not np.allclose(session.sim.joint_targets_rad, moved)
+    assert session.sim.ticks == 0
+    session.discard()
+
+
+def test_status_and_catalog_texts(session: TeleopSession) -> None:
+    session.start()
+    record_ticks(session, 4)
+    session.stop()
+    session.save()
+    catalog = catalog_markdown(list_recordings(session.config.folder))
+    assert "**1 episodes**" in catalog and "| TG | granular | P1 | 1 |" in catalog
+    assert "Falling behind" in status_markdown("recording", 1.0, 30, 0.5, None, "")
+    assert "Falling behind" not in status_markdown("recording", 1.0, 30, 1.0, None, "")
+
+
+def test_cli_refuses_a_remote_host_without_the_flag(capsys: pytest.CaptureFixture) -> None:
+    assert main(["--host", "0.0.0.0"]) == 2
+    error = capsys.readouterr().err.strip()
+    assert error.count("\n") == 0 and "--allow-remote" in error
+
+
+def test_cli_bad_recordings_folder_is_one_line(
+    tmp_path: Path, capsys: pytest.CaptureFixture
+) -> None:
+    not_a_folder = tmp_path / "file"
+    not_a_folder.write_text("x")
+    assert main(["--recordings", str(not_a_folder)]) == 2
+    error = capsys.readouterr().err.strip()
+    assert error.count("\n") == 0 and str(not_a_folder) in error
