@@ -236,8 +236,14 @@ export class FrameEditor {
   async serverAction(action, body = {}) {
     await this.flush();
     const before = new Map(this.frames);
-    const result = await api("POST", `${recordingUrl(this.name)}/${action}`, body);
-    await this.reload();
+    this.pendingSaves += 1;
+    let result;
+    try {
+      result = await api("POST", `${recordingUrl(this.name)}/${action}`, body);
+      await this.reload();
+    } finally {
+      this.pendingSaves -= 1;
+    }
     const changes = [];
     for (const [index, after] of this.frames) {
       const old = before.get(index) || this.frame(-1);
