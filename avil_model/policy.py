@@ -87,8 +87,16 @@ def load_policy(checkpoint_dir: Path, device: str = "cpu") -> Policy:
             f"{checkpoint_dir}: training stopped at stage {progress['stage']} epoch "
             f"{progress['epoch']}; finish it with `avil-train ... --resume` before evaluating"
         )
-    network = AvilNetwork(NetworkConfig.from_dict(sidecar["network"]))
-    network.load_state_dict(weights)
+    try:
+        network = AvilNetwork(NetworkConfig.from_dict(sidecar["network"]))
+        network.load_state_dict(weights)
+        normalization = JointNormalization.from_dict(sidecar["normalization"])
+    except (KeyError, TypeError, ValueError, RuntimeError) as error:
+        raise CheckpointError(
+            f"{checkpoint_dir}: weights and sidecar do not describe one AVIL network "
+            f"({str(error).splitlines()[0]}); "
+            "retrain with avil-train"
+        ) from error
     torch_device = torch.device(device)
     network.to(torch_device, memory_format=torch.channels_last)
-    return Policy(network, JointNormalization.from_dict(sidecar["normalization"]), torch_device)
+    return Policy(network, normalization, torch_device)

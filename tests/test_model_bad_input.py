@@ -132,6 +132,12 @@ def test_checkpoints_of_another_version_or_joint_order_are_refused(
     edit_sidecar(reordered, "joint_names", names[::-1])
     with pytest.raises(CheckpointError, match=r"joint names .* differ from this robot's"):
         load_policy(reordered)
+    mismatched = copy_checkpoint(run, tmp_path / "mismatched")
+    network = json.loads((mismatched / "model.json").read_text())["network"]
+    edit_sidecar(mismatched, "network", {**network, "conv_widths": [16, 16, 16, 16]})
+    with pytest.raises(CheckpointError, match="do not describe one AVIL network") as caught:
+        load_policy(mismatched)
+    assert "\n" not in str(caught.value)
 
 
 class _Payload:
