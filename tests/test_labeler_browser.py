@@ -10,7 +10,7 @@ from pathlib import Path
 
 import pytest
 
-from tests.labeler_helpers import labeler_server
+from tests.labeler_helpers import box, labeler_server
 from tests.recording_helpers import write_episode
 
 playwright_api = pytest.importorskip("playwright.sync_api")
@@ -171,4 +171,57 @@ def test_a_recording_opens_pre_annotated_and_verifies_one_key_per_frame(
         page.wait_for_function("() => window.avilLabeler.editor.frame(5).verified")
         frames = api_json(base_url, "/api/recordings/ep.mcap/annotations")["frames"]
         assert all(frames[str(i)]["verified"] for i in range(6))
+        assert errors == []
+
+
+def test_duplicate_classes_copy_previous_jumps_and_60_undo_steps(
+    tmp_path: Path, browser_context
+) -> None:
+    write_episode(tmp_path, "ep", range(8))
+    with labeler_server(tmp_path, "--no-preannotate") as (_process, base_url):
+        api_json(base_url, "/api/classes", "PUT", {"classes": ["bowl", "cup"]})
+        api_json(
+            base_url,
+            "/api/recordings/ep.mcap/frames/0",
+            "PUT",
+            {"boxes": [box(20, 20, 60, 60)], "verified": False, "base_version": 0},
+        )
+        page, errors = open_page(browser_context, base_url, "#recording=ep.mcap&frame=0")
+        page.keyboard.press("Tab")
+        page.keyboard.press("Control+d")  # duplicate: the copy is selected
+        page.keyboard.press("2")  # class cup for the copy
+        wait_saved(page)
+        frame_0 = api_json(base_url, "/api/recordings/ep.mcap/annotations")["frames"]["0"]
+        assert [b["class_name"] for b in frame_0["boxes"]] == ["bowl", "cup"]
+        assert frame_0["boxes"][1]["x_min"] == 30.0
+
+        page.keyboard.press("c")  # carry-forward off: d arrives at an empty frame
+        page.keyboard.press("d")
+        page.keyboard.press("Control+v")  # copy the previous frame's boxes
+        wait_saved(page)
+        frames = api_json(base_url, "/api/recordings/ep.mcap/annotations")["frames"]
+        assert [b["class_name"] for b in frames["1"]["boxes"]] == ["bowl", "cup"]
+        page.keyboard.press("n")  # next unlabeled frame
+        assert page.text_content("#frame-label") == "frame 3 / 8"
+        page.keyboard.press("Home")
+        page.keyboard.press("u")  # next unverified frame after frame 0
+        assert page.text_content("#frame-label") == "frame 2 / 8"
+
+        page.keyboard.press("Home")
+        page.keyboard.press("Tab")
+        for _step in range(60):
+            page.keyboard.press("ArrowRight")
+        wait_saved(page)
+        boxes = api_json(base_url, "/api/recordings/ep.mcap/annotations")["frames"]["0"]["boxes"]
+        assert boxes[0]["x_min"] == 80.0
+        for _step in range(60):
+            page.keyboard.press("Control+z")
+        wait_saved(page)
+        boxes = api_json(base_url, "/api/recordings/ep.mcap/annotations")["frames"]["0"]["boxes"]
+        assert boxes[0]["x_min"] == 20.0
+        for _step in range(3):
+            page.keyboard.press("Control+y")
+        wait_saved(page)
+        boxes = api_json(base_url, "/api/recordings/ep.mcap/annotations")["frames"]["0"]["boxes"]
+        assert boxes[0]["x_min"] == 23.0
         assert errors == []
