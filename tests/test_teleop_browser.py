@@ -6,51 +6,29 @@ for one, so the drag uses few events and every wait polls the server for its con
 
 from __future__ import annotations
 
-import shutil
-import socket
-import time
-from collections.abc import Callable, Iterator
+from collections.abc import Iterator
 from pathlib import Path
 
 import numpy as np
 import pytest
-from playwright.sync_api import Page, sync_playwright
+from playwright.sync_api import Page
 
 from collector.recording_reader import open_recording
 from collector.recording_verify import verify_recording
 from collector.scene_config import SceneConfig
-from collector.teleop_limits import quat_to_rotation
 from collector.teleop_server import TeleopServer, TeleopServerConfig
 from collector.teleop_session import EpisodeState, SessionConfig
+from tests.teleop_browser_helpers import (
+    chromium_page,
+    drag_gizmo_x_arrow,
+    free_port,
+    open_teleop_page,
+    wait_for,
+)
 
 ARTIFACTS = Path(__file__).resolve().parents[1] / "artifacts"
-CHROMIUM_ARGS = [
-    "--headless",
-    "--no-sandbox",
-    "--disable-gpu",
-    "--disable-quic",
-    "--no-first-run",
-    "--disable-background-networking",
-    "--disable-component-update",
-    "--disable-sync",
-    "--enable-unsafe-swiftshader",
-]
 VIEWPORT = {"width": 1000, "height": 640}
 DRAG_M = 0.08  # along the gizmo's x arrow
-
-
-def wait_for(condition: Callable[[], object], what: str, timeout_s: float = 30.0) -> None:
-    deadline_s = time.monotonic() + timeout_s
-    while not condition():
-        if time.monotonic() > deadline_s:
-            raise AssertionError(f"timed out after {timeout_s:.0f} s waiting for {what}")
-        time.sleep(0.1)
-
-
-def free_port() -> int:
-    with socket.socket() as probe:
-        probe.bind(("127.0.0.1", 0))
-        return probe.getsockname()[1]
 
 
 @pytest.fixture
@@ -67,54 +45,14 @@ def server(tmp_path: Path) -> Iterator[TeleopServer]:
 
 
 @pytest.fixture
-def page(server: TeleopServer, tmp_path_factory: pytest.TempPathFactory) -> Iterator[Page]:
-    chromium = shutil.which("chromium")
-    if chromium is None:
-        pytest.fail("the Debian chromium package is needed (apt-get install chromium)")
-    with sync_playwright() as playwright:
-        context = playwright.chromium.launch_persistent_context(
-            str(tmp_path_factory.mktemp("chromium-profile")),
-            executable_path=chromium,
-            args=CHROMIUM_ARGS,
-            headless=True,
-            viewport=VIEWPORT,
-        )
-        try:
-            yield context.new_page()
-        finally:
-            context.close()
-
-
-def screen_point(server: TeleopServer, world_m: np.ndarray) -> tuple[float, float]:
-    """Where a world point appears on the page, through the client's own camera (viser's
-    camera frame is OpenCV's: x right, y down, z forward)."""
-    camera = next(iter(server.server.get_clients().values())).camera
-    in_camera = quat_to_rotation(camera.wxyz).T @ (world_m - camera.position)
-    focal_px = camera.image_height / 2 / np.tan(camera.fov / 2)
-    return (
-        camera.image_width / 2 + focal_px * in_camera[0] / in_camera[2],
-        camera.image_height / 2 + focal_px * in_camera[1] / in_camera[2],
-    )
-
-
-def drag_gizmo_x_arrow(page: Page, server: TeleopServer, distance_m: float) -> None:
-    pos_m, rot = server.session.controller.goal_pose
-    grab_m = pos_m + 0.75 * server.config.gizmo_scale_m * rot[:, 0]
-    start = np.array(screen_point(server, grab_m))
-    end = np.array(screen_point(server, grab_m + distance_m * rot[:, 0]))
-    page.mouse.move(*start)
-    page.mouse.down()
-    for fraction in (0.25, 0.5, 0.75, 1.0):
-        page.mouse.move(*(start + (end - start) * fraction))
-    page.mouse.up()
+def page() -> Iterator[Page]:
+    with chromium_page(VIEWPORT) as browser_page:
+        yield browser_page
 
 
 @pytest.mark.browser
 def test_drag_and_record_from_the_page(server: TeleopServer, page: Page) -> None:
-    page.goto(server.url)
-    wait_for(lambda: server.server.get_clients(), "the page to connect")
-    client = next(iter(server.server.get_clients().values()))
-    wait_for(lambda: client.camera.image_width > 0, "the page's camera")
+    open_teleop_page(page, server)
     page.get_by_role("button", name="Start recording [R]").wait_for(timeout=30_000)
 
     page.keyboard.press("r")  # the shortcut
