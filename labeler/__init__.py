@@ -1,1 +1,10 @@
-"""avil labeler: bowl boxes over recorded frames, masks and exports."""
+"""avil labeler: bowl boxes over recorded frames, masks and exports (a LabelImg replacement).
+
+Public API for the trainer and the pipeline:
+
+- `labeler.masks`: `frame_boxes`, `frame_masks`, `box_mask`
+- `labeler.preannotate`: `preannotate_from_ground_truth`, `verify_frames`
+- `labeler.store`: `AnnotationStore`, `default_db_path`
+
+The web app is `labeler.app.create_app(LabelerConfig)`; the command is `avil-label`.
+"""

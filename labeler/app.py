@@ -59,7 +59,6 @@ def create_app(config: LabelerConfig) -> FastAPI:
     app = FastAPI(
         title="avil labeler", lifespan=lifespan, docs_url=None, redoc_url=None, openapi_url=None
     )
-    app.state.store = store
     app.add_middleware(
         SecurityMiddleware,
         allowed_hosts=config.allowed_hosts,

@@ -119,9 +119,8 @@ export class FrameCanvas {
     }
     for (let index = this.boxes.length - 1; index >= 0; index -= 1) {
       const box = this.boxes[index];
-      if (point.x >= box.x_min && point.x <= box.x_max && point.y >= box.y_min && point.y <= box.y_max) {
-        return { index, handle: null };
-      }
+      const inside = point.x >= box.x_min && point.x <= box.x_max;
+      if (inside && point.y >= box.y_min && point.y <= box.y_max) return { index, handle: null };
     }
     return null;
   }
@@ -140,12 +139,22 @@ export class FrameCanvas {
       return;
     }
     this.callbacks.onSelected(hit.index);
-    this.drag = { kind: hit.handle ? "resize" : "move", index: hit.index, handle: hit.handle, start: point, original: { ...this.boxes[hit.index] }, box: null };
+    this.drag = {
+      kind: hit.handle ? "resize" : "move",
+      index: hit.index,
+      handle: hit.handle,
+      start: point,
+      original: { ...this.boxes[hit.index] },
+      box: null,
+    };
   }
 
   mouseMove(event) {
     if (this.drag === null) {
-      if (event.target === this.canvas) this.canvas.style.cursor = this.drawing ? "crosshair" : this.hit(this.toImage(event)) ? "move" : "crosshair";
+      if (event.target === this.canvas) {
+        const overBox = !this.drawing && this.hit(this.toImage(event)) !== null;
+        this.canvas.style.cursor = overBox ? "move" : "crosshair";
+      }
       return;
     }
     const point = this.toImage(event);
@@ -153,18 +162,34 @@ export class FrameCanvas {
     const dx = point.x - drag.start.x;
     const dy = point.y - drag.start.y;
     if (drag.kind === "pan") {
-      this.view = { ...drag.view, offsetX: drag.view.offsetX + point.canvasX - drag.start.canvasX, offsetY: drag.view.offsetY + point.canvasY - drag.start.canvasY };
+      this.view = {
+        ...drag.view,
+        offsetX: drag.view.offsetX + point.canvasX - drag.start.canvasX,
+        offsetY: drag.view.offsetY + point.canvasY - drag.start.canvasY,
+      };
     } else if (drag.kind === "draw") {
       drag.box = this.clamp({ x_min: drag.start.x, y_min: drag.start.y, x_max: point.x, y_max: point.y });
     } else if (drag.kind === "move") {
       const o = drag.original;
       const shiftX = Math.min(this.width - o.x_max, Math.max(-o.x_min, dx));
       const shiftY = Math.min(this.height - o.y_max, Math.max(-o.y_min, dy));
-      drag.box = this.clamp({ ...o, x_min: o.x_min + shiftX, x_max: o.x_max + shiftX, y_min: o.y_min + shiftY, y_max: o.y_max + shiftY });
+      drag.box = this.clamp({
+        ...o,
+        x_min: o.x_min + shiftX,
+        x_max: o.x_max + shiftX,
+        y_min: o.y_min + shiftY,
+        y_max: o.y_max + shiftY,
+      });
     } else {
       const o = drag.original;
       const h = drag.handle;
-      drag.box = this.clamp({ ...o, x_min: h.left ? o.x_min + dx : o.x_min, x_max: h.right ? o.x_max + dx : o.x_max, y_min: h.top ? o.y_min + dy : o.y_min, y_max: h.bottom ? o.y_max + dy : o.y_max });
+      drag.box = this.clamp({
+        ...o,
+        x_min: h.left ? o.x_min + dx : o.x_min,
+        x_max: h.right ? o.x_max + dx : o.x_max,
+        y_min: h.top ? o.y_min + dy : o.y_min,
+        y_max: h.bottom ? o.y_max + dy : o.y_max,
+      });
     }
     this.draw();
   }
@@ -201,8 +226,9 @@ export class FrameCanvas {
     context.setTransform(scale, 0, 0, scale, offsetX, offsetY);
     context.imageSmoothingEnabled = scale < 2;
     if (this.image) context.drawImage(this.image, 0, 0, this.width, this.height);
-    const shown = this.boxes.map((box, index) => (this.drag && this.drag.index === index && this.drag.box ? this.drag.box : box));
-    if (this.drag && this.drag.kind === "draw" && this.drag.box) shown.push({ ...this.drag.box, source: "hand", drawing: true });
+    const drag = this.drag;
+    const shown = this.boxes.map((box, index) => (drag?.index === index && drag.box ? drag.box : box));
+    if (drag?.kind === "draw" && drag.box) shown.push({ ...drag.box, source: "hand" });
     shown.forEach((box, index) => this.drawBox(box, index === this.selected));
     context.setTransform(1, 0, 0, 1, 0, 0);
   }
@@ -220,7 +246,8 @@ export class FrameCanvas {
       const fontPx = 12 / this.view.scale;
       context.font = `${fontPx}px sans-serif`;
       context.fillStyle = style.color;
-      context.fillText(`${box.class_name} · ${box.source}`, box.x_min + 2 / this.view.scale, box.y_min - 3 / this.view.scale);
+      const label = `${box.class_name} · ${box.source}`;
+      context.fillText(label, box.x_min + 2 / this.view.scale, box.y_min - 3 / this.view.scale);
     }
     if (selected) {
       const size = HANDLE_PX / this.view.scale;

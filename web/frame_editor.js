@@ -7,6 +7,13 @@ const PREFETCH_FRAMES = 6;
 const copyBoxes = (boxes) => boxes.map((box) => ({ ...box }));
 const snapshot = (frame) => ({ boxes: copyBoxes(frame.boxes), verified: frame.verified });
 const sameState = (a, b) => JSON.stringify(snapshot(a)) === JSON.stringify(snapshot(b));
+const shifted = (box, dx, dy) => ({
+  ...box,
+  x_min: box.x_min + dx,
+  x_max: box.x_max + dx,
+  y_min: box.y_min + dy,
+  y_max: box.y_max + dy,
+});
 
 export class FrameEditor {
   constructor(canvas, ui) {
@@ -47,7 +54,8 @@ export class FrameEditor {
   }
 
   frame(index) {
-    return this.frames.get(index) || { frame_index: index, boxes: [], verified: false, version: 0, keyframe: false };
+    const never = { frame_index: index, boxes: [], verified: false, version: 0, keyframe: false };
+    return this.frames.get(index) || never;
   }
 
   get current() {
@@ -98,7 +106,8 @@ export class FrameEditor {
   // Change a frame's boxes and verified flag: shown at once, saved in order, undoable.
   edit(index, boxes, verified, { record = true } = {}) {
     const before = this.frame(index);
-    const after = { ...before, boxes: copyBoxes(boxes), verified, keyframe: boxes.some((box) => box.source === "hand") };
+    const keyframe = boxes.some((box) => box.source === "hand");
+    const after = { ...before, boxes: copyBoxes(boxes), verified, keyframe };
     this.frames.set(index, after);
     if (record) this.history.record([{ index, before: snapshot(before), after: snapshot(after) }]);
     this.queueSave(index);
@@ -190,7 +199,7 @@ export class FrameEditor {
     const box = this.current.boxes[this.selected];
     if (!box) return;
     const shift = Math.min(10, this.width - box.x_max, this.height - box.y_max);
-    this.addBox({ ...box, x_min: box.x_min + shift, x_max: box.x_max + shift, y_min: box.y_min + shift, y_max: box.y_max + shift });
+    this.addBox(shifted(box, shift, shift));
   }
 
   copyPrevious() {
@@ -204,7 +213,7 @@ export class FrameEditor {
     if (!box) return;
     const x = Math.min(this.width - box.x_max, Math.max(-box.x_min, dx));
     const y = Math.min(this.height - box.y_max, Math.max(-box.y_min, dy));
-    this.changeBox(this.selected, { x_min: box.x_min + x, x_max: box.x_max + x, y_min: box.y_min + y, y_max: box.y_max + y });
+    this.changeBox(this.selected, shifted(box, x, y));
   }
 
   pickClass(classIndex) {

@@ -7,7 +7,13 @@ import { FrameEditor } from "./frame_editor.js";
 import { bindingFor, fillHelp } from "./keys.js";
 
 const $ = (id) => document.getElementById(id);
-const TIMELINE_COLORS = { none: "#3a3a40", pre: "#1e90ff", filled: "#ff9f1a", hand: "#2e9c40", verified: "#4cff4c" };
+const TIMELINE_COLORS = {
+  none: "#3a3a40",
+  pre: "#1e90ff",
+  filled: "#ff9f1a",
+  hand: "#2e9c40",
+  verified: "#4cff4c",
+};
 let recordings = [];
 
 const canvas = new FrameCanvas($("frame-canvas"), {
@@ -31,7 +37,9 @@ function showStatus(text, kind) {
 function showConflict(conflict) {
   $("conflict").hidden = conflict === null;
   if (conflict) {
-    $("conflict-text").textContent = `Frame ${conflict.index} was changed elsewhere (now version ${conflict.theirs.version}); your change is not saved.`;
+    const version = conflict.theirs.version;
+    $("conflict-text").textContent =
+      `Frame ${conflict.index} was changed elsewhere (now version ${version}); your change is not saved.`;
   }
 }
 
@@ -165,23 +173,26 @@ async function exportLabels(format) {
   try {
     await editor.flush();
     const result = await api("POST", "/api/export", { format, verified_only: $("verified-only").checked });
-    $("export-result").textContent = `${result.frame_count} frames, ${result.box_count} boxes → ${result.folder}`;
+    const counts = `${result.frame_count} frames, ${result.box_count} boxes`;
+    $("export-result").textContent = `${counts} → ${result.folder}`;
   } catch (error) {
     $("export-result").textContent = `export failed: ${error.detail || error.message}`;
   }
 }
 
+const listItem = (text) => Object.assign(document.createElement("li"), { textContent: text });
+
 async function importVoc(files) {
-  const documents = await Promise.all([...files].map(async (file) => ({ name: file.name, xml: await file.text() })));
+  const read = async (file) => ({ name: file.name, xml: await file.text() });
+  const documents = await Promise.all([...files].map(read));
   const list = $("import-result");
   list.replaceChildren();
   try {
     const result = await api("POST", "/api/import/voc", { documents });
-    list.append(Object.assign(document.createElement("li"), { textContent: `imported ${result.imported_frames} frames` }));
+    list.append(listItem(`imported ${result.imported_frames} frames`));
   } catch (error) {
     const problems = error.data?.problems || [error.detail || error.message];
-    list.append(Object.assign(document.createElement("li"), { textContent: "nothing imported:" }));
-    for (const problem of problems) list.append(Object.assign(document.createElement("li"), { textContent: problem }));
+    list.append(listItem("nothing imported:"), ...problems.map(listItem));
   }
   if (editor.name) await editor.reload();
   await loadRecordings();
@@ -204,10 +215,14 @@ const ACTIONS = {
   undo: () => editor.undo(),
   redo: () => editor.redo(),
   pickClass: (event) => editor.pickClass(Number(event.key) - 1),
-  selectNext: () => editor.select(editor.current.boxes.length ? (editor.selected + 1) % editor.current.boxes.length : -1),
+  selectNext: () => {
+    const count = editor.current.boxes.length;
+    editor.select(count ? (editor.selected + 1) % count : -1);
+  },
   nudge: (event) => {
     const step = event.shiftKey ? 10 : 1;
-    const [dx, dy] = { ArrowLeft: [-step, 0], ArrowRight: [step, 0], ArrowUp: [0, -step], ArrowDown: [0, step] }[event.key];
+    const directions = { ArrowLeft: [-1, 0], ArrowRight: [1, 0], ArrowUp: [0, -1], ArrowDown: [0, 1] };
+    const [dx, dy] = directions[event.key].map((unit) => unit * step);
     if (editor.selected >= 0) editor.nudge(dx, dy);
     else if (dx) editor.goTo(editor.index + Math.sign(dx), { carry: dx > 0 });
   },
@@ -225,7 +240,8 @@ const ACTIONS = {
 const WITHOUT_RECORDING = new Set(["help", "escape"]);
 
 document.addEventListener("keydown", async (event) => {
-  if (event.target instanceof HTMLInputElement && event.target.type !== "checkbox" && event.target.type !== "range") return;
+  const typing = event.target instanceof HTMLInputElement && event.target.type === "text";
+  if (typing) return;
   const binding = bindingFor(event);
   if (binding === null || (!editor.name && !WITHOUT_RECORDING.has(binding.action))) return;
   event.preventDefault();
