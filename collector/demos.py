@@ -176,6 +176,9 @@ class DemosSummary:
             "recovered_partial_files": [
                 result.partial_path.name for result in self.recovered if result.problem is None
             ],
+            "partial_files_left": [
+                result.problem for result in self.recovered if result.problem is not None
+            ],
             "by_condition": {
                 label: dataclasses.asdict(distribution)
                 for label, distribution in self.by_condition.items()
@@ -212,9 +215,9 @@ def make_demos(config: DemosConfig, progress: bool = True) -> DemosSummary:
     try:
         with tqdm(planned, desc="expert demos", unit="episode", disable=not progress) as bar:
             for condition, scene_config, name in bar:
-                bar.set_postfix_str(condition.label)
                 episode = record_expert_episode(scene_config, folder, name, config.expert, ik)
                 done.append((condition, episode))
+                bar.set_postfix_str(f"last {condition.label}: score {episode.outcome.score:g}")
     finally:
         summary = DemosSummary.of(config, recovered, done)
         write_summary(summary, folder / SUMMARY_FILE)
