@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import urllib.request
+from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
 import cv2
@@ -11,10 +13,16 @@ import pytest
 from collector.bowl_box import BoxPx, box_of_mask
 from collector.recording_reader import open_recording
 from collector.recording_writer import EpisodeWriter
-from labeler.masks import frame_boxes
+from labeler.masks import frame_boxes, frame_masks
 from labeler.store import default_db_path
-from tests.labeler_helpers import box, labeler_client, save_body
-from tests.recording_helpers import gradient_rgb, ground_truth, write_episode, writer_config
+from tests.labeler_helpers import box, labeler_client, labeler_server, save_body
+from tests.recording_helpers import (
+    camera,
+    gradient_rgb,
+    ground_truth,
+    write_episode,
+    writer_config,
+)
 
 FRAMES = 20
 EP = "/api/recordings/ep.mcap"
@@ -190,3 +198,48 @@ def test_annotations_live_in_sqlite_beside_the_recordings(folder: Path) -> None:
         client.put(f"{EP}/frames/0", json=save_body([box(1, 1, 9, 9)], 0))
     assert default_db_path(folder).is_file()
     assert (folder / "ep.mcap").read_bytes() == before
+
+
+def test_concurrent_frame_fetches_from_a_real_server_get_the_right_frames(folder: Path) -> None:
+    write_episode(folder, "other", range(FRAMES))
+    with open_recording(folder / "ep.mcap") as ep, open_recording(folder / "other.mcap") as other:
+        expected = {
+            (name, i): recording.frame_jpeg(i)
+            for name, recording in (("ep.mcap", ep), ("other.mcap", other))
+            for i in range(FRAMES)
+        }
+    requests = [key for key in expected for _repeat in range(3)]
+    with labeler_server(folder) as (_process, base_url):
+
+        def fetch(key: tuple[str, int]) -> bytes:
+            name, index = key
+            url = f"{base_url}/api/recordings/{name}/frames/{index}.jpg"
+            with urllib.request.urlopen(url, timeout=10) as response:
+                return response.read()
+
+        with ThreadPoolExecutor(max_workers=8) as pool:
+            fetched = list(pool.map(fetch, requests))
+    assert all(jpeg == expected[key] for key, jpeg in zip(requests, fetched, strict=True))
+
+
+def test_masks_follow_the_recording_resolution_and_deleted_recordings_are_not_exported(
+    tmp_path: Path,
+) -> None:
+    small = write_episode(tmp_path, "small", range(3), camera=camera(64, 48))
+    gone = write_episode(tmp_path, "gone", range(3))
+    with labeler_client(tmp_path) as client:
+        outside = save_body([box(8, 8, 70, 40)], 0)  # wider than the 64 px image
+        assert client.put("/api/recordings/small.mcap/frames/1", json=outside).status_code == 422
+        assert (
+            client.put(
+                "/api/recordings/small.mcap/frames/2", json=save_body([box(8, 8, 20, 20)], 0)
+            ).status_code
+            == 200
+        )
+        client.put("/api/recordings/gone.mcap/frames/0", json=save_body([box(1, 1, 9, 9)], 0))
+        gone.unlink()
+        exported = client.post("/api/export", json={"format": "masks"}).json()
+    masks = frame_masks(tmp_path, small)
+    assert sorted(masks) == [2] and masks[2].shape == (48, 64)
+    assert exported["frame_count"] == 1
+    assert [p.name for p in Path(exported["folder"]).iterdir()] == ["small_000002.png"]
