@@ -152,7 +152,9 @@ def create_app(config: LabelerConfig) -> FastAPI:
             raise HTTPException(404, str(error)) from error
         except RecordingError as error:
             raise HTTPException(422, error.problem) from error
-        return Response(jpeg, media_type="image/jpeg", headers={"Cache-Control": "private"})
+        # the page asks for frames with the file's modification time in the URL
+        cache = {"Cache-Control": "private, max-age=86400"}
+        return Response(jpeg, media_type="image/jpeg", headers=cache)
 
     @app.get("/api/recordings/{name:path}/frames/{index}/mask.png")
     def frame_mask(name: str, index: int) -> Response:

@@ -4,7 +4,8 @@
 - With a token, every request carries it: header `X-Avil-Token`, cookie `avil_token`, or
   `?token=` (which sets the cookie); 401 otherwise.
 - State-changing methods take only `application/json` bodies (no form or `text/plain`
-  bodies, which browsers send cross-site without a preflight): 415 otherwise.
+  bodies, which browsers send cross-site without a preflight): 415 otherwise; and when the
+  browser names an `Origin`, it must be this server: 403 otherwise.
 - Request bodies are limited in size: 413 beyond it.
 - Every response carries a Content-Security-Policy, `nosniff`, no referrer, no framing.
 """
@@ -15,7 +16,7 @@ import hmac
 import json
 from collections.abc import Iterable
 from http.cookies import SimpleCookie
-from urllib.parse import parse_qs
+from urllib.parse import parse_qs, urlsplit
 
 from starlette.types import ASGIApp, Message, Receive, Scope, Send
 
@@ -76,6 +77,10 @@ class SecurityMiddleware:
             media_type = headers.get("content-type", "").split(";")[0].strip().lower()
             if media_type != "application/json":
                 await _refuse(send, 415, "state-changing requests take application/json only")
+                return
+            origin = headers.get("origin")
+            if origin is not None and urlsplit(origin).netloc.lower() not in self.allowed_hosts:
+                await _refuse(send, 403, "cross-origin requests are refused")
                 return
         declared = headers.get("content-length")
         if declared is not None and (not declared.isdigit() or int(declared) > self.max_body_bytes):

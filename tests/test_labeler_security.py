@@ -111,6 +111,18 @@ def test_state_changing_requests_take_only_json(
         assert not (folder / "exports").exists()
 
 
+@pytest.mark.parametrize("origin", ["http://evil.example", "null", "http://127.0.0.1:9999"])
+def test_state_changing_requests_from_another_origin_are_refused(folder: Path, origin: str) -> None:
+    with labeler_client(folder) as client:
+        refused = client.put(f"{EP}/frames/0", json=save_body([], 0), headers={"Origin": origin})
+        assert refused.status_code == 403
+        assert client.get(f"{EP}/annotations").json()["frames"] == {}
+        same = client.put(
+            f"{EP}/frames/0", json=save_body([], 0), headers={"Origin": "http://127.0.0.1:8765"}
+        )
+        assert same.status_code == 200
+
+
 def test_request_bodies_over_the_limit_are_refused(folder: Path) -> None:
     with labeler_client(folder, max_body_bytes=2_000) as client:
         labels = [box(1, 1, 5, 5)] * 40
