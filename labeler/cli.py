@@ -1,8 +1,11 @@
-"""`avil-label recordings/`: serve the labeler for a recordings folder.
+"""`avil-label recordings/`: serve the labeler for a recordings folder, or export or import
+its labels without the page.
 
     avil-label recordings/                      # http://127.0.0.1:8765/
     avil-label recordings/ --port 9000
     avil-label recordings/ --host 0.0.0.0 --allow-remote --token "$(openssl rand -hex 16)"
+    avil-label recordings/ --export voc --verified-only   # into recordings/exports/voc-<time>
+    avil-label recordings/ --import-voc labelimg_folder/
 
 Binding anything but loopback takes both `--allow-remote` and a token of at least 16
 characters; the page is then opened as `http://<host>:<port>/?token=<token>`.
@@ -19,6 +22,10 @@ import uvicorn
 
 from labeler.app import create_app
 from labeler.config import MIN_TOKEN_CHARS, LabelerConfig, is_loopback
+from labeler.export import ExportFormat, export_labels
+from labeler.frame_source import FrameSource
+from labeler.store import AnnotationStore
+from labeler.voc_import import import_voc, read_voc_folder
 
 
 class UsageError(ValueError):
@@ -26,16 +33,19 @@ class UsageError(ValueError):
 
 
 @dataclass(frozen=True)
-class ServeArgs:
+class LabelArgs:
     recordings_folder: Path
     host: str
     port: int
     allow_remote: bool
     token: str | None
     no_preannotate: bool
+    export: ExportFormat | None  # export and exit instead of serving
+    verified_only: bool
+    import_voc: Path | None  # import this LabelImg folder and exit instead of serving
 
 
-def labeler_config(args: ServeArgs) -> LabelerConfig:
+def labeler_config(args: LabelArgs) -> LabelerConfig:
     """The server config of the command line, refusing an unsafe one."""
     if not args.recordings_folder.is_dir():
         raise UsageError(f"{args.recordings_folder}: not a folder")
@@ -59,8 +69,46 @@ def serve(config: LabelerConfig) -> None:
     uvicorn.run(create_app(config), host=config.host, port=config.port, log_level="warning")
 
 
-def parse_args(argv: list[str] | None = None) -> ServeArgs:
-    parser = argparse.ArgumentParser(prog="avil-label", description=__doc__.splitlines()[0])
+def run_export(config: LabelerConfig, export_format: ExportFormat, verified_only: bool) -> None:
+    with AnnotationStore(config.database) as store:
+        frames = FrameSource()
+        try:
+            result = export_labels(
+                config.recordings_folder,
+                store,
+                frames,
+                export_format,
+                config.exports,
+                verified_only=verified_only,
+                progress=True,
+            )
+        finally:
+            frames.close()
+    print(f"{result.frame_count} frames, {result.box_count} boxes -> {result.folder}")
+
+
+def run_import(config: LabelerConfig, voc_folder: Path) -> None:
+    """Import a LabelImg folder, all or nothing: each problem is printed, then a UsageError."""
+    if not voc_folder.is_dir():
+        raise UsageError(f"{voc_folder}: not a folder")
+    documents = read_voc_folder(voc_folder)
+    with AnnotationStore(config.database) as store:
+        frames = FrameSource()
+        try:
+            report = import_voc(config.recordings_folder, store, frames, documents)
+        finally:
+            frames.close()
+    for problem in report.problems:
+        print(problem, file=sys.stderr)
+    if report.problems:
+        raise UsageError(f"{voc_folder}: nothing imported ({len(report.problems)} problems)")
+    print(f"imported {report.imported_frames} frames from {voc_folder}")
+
+
+def parse_args(argv: list[str] | None = None) -> LabelArgs:
+    parser = argparse.ArgumentParser(
+        prog="avil-label", description="Label bowl boxes in recorded frames (a web page)."
+    )
     parser.add_argument("recordings_folder", type=Path, help="folder of *.mcap recordings")
     parser.add_argument("--host", default="127.0.0.1", help="address to bind (loopback)")
     parser.add_argument("--port", type=int, default=8765)
@@ -71,14 +119,24 @@ def parse_args(argv: list[str] | None = None) -> ServeArgs:
         action="store_true",
         help="open never-labeled recordings empty instead of with their ground-truth boxes",
     )
+    action = parser.add_mutually_exclusive_group()
+    action.add_argument("--export", type=ExportFormat, choices=list(ExportFormat))
+    action.add_argument("--import-voc", type=Path, help="a folder of LabelImg VOC XML files")
+    parser.add_argument("--verified-only", action="store_true", help="export verified frames")
     namespace = parser.parse_args(argv)
-    return ServeArgs(**vars(namespace))
+    return LabelArgs(**vars(namespace))
 
 
 def main(argv: list[str] | None = None) -> None:
     try:
-        config = labeler_config(parse_args(argv))
+        args = parse_args(argv)
+        config = labeler_config(args)
+        if args.export is not None:
+            run_export(config, args.export, args.verified_only)
+        elif args.import_voc is not None:
+            run_import(config, args.import_voc)
+        else:
+            serve(config)
     except UsageError as error:
         print(f"avil-label: {error}", file=sys.stderr)
         raise SystemExit(2) from None
-    serve(config)

@@ -18,6 +18,7 @@ from pathlib import Path
 from typing import Any
 
 import cv2
+from tqdm import tqdm
 
 from labeler.annotation import FrameAnnotation
 from labeler.frame_source import FrameSource
@@ -62,9 +63,10 @@ def export_labels(
     exports_folder: Path,
     *,
     verified_only: bool = False,
+    progress: bool = False,
 ) -> ExportResult:
     """Write every annotated frame (verified ones only with `verified_only`) of every
-    recording in the store that is still in the folder."""
+    recording in the store that is still in the folder; `progress` shows a tqdm bar."""
     stamp = datetime.now(UTC).strftime("%Y%m%dT%H%M%S.%fZ")
     folder = exports_folder / f"{export_format.value}-{stamp}"
     folder.mkdir(parents=True)
@@ -74,7 +76,7 @@ def export_labels(
         (folder / "images").mkdir()
         coco = _coco(selected, classes)
         (folder / "annotations.json").write_text(json.dumps(coco, indent=1))
-    for frame in selected:
+    for frame in tqdm(selected, desc=f"export {export_format.value}", disable=not progress):
         image_folder = folder / "images" if export_format is ExportFormat.COCO else folder
         if export_format is not ExportFormat.MASKS:
             (image_folder / frame.image_name).write_bytes(frame.jpeg)
