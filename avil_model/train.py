@@ -44,6 +44,7 @@ from avil_model.train_state import (
     restore_rng,
     rng_tensors,
 )
+from avil_model.trained_conditions import TRAINED_CONDITIONS_KEY, conditions_of
 from collector import contract
 
 QUALITY_JSON = "attention_quality.json"
@@ -80,6 +81,9 @@ class _Run:
             np.concatenate([episode.joints_rad for episode in train_episodes])
         )
         self.train = build_split(train_episodes, config.network, self.normalization)
+        self._trained_conditions = conditions_of(
+            [episode.scene_config for episode in train_episodes]
+        )
         self.validation = build_split(validation_episodes, config.network, self.normalization)
         torch.manual_seed(config.seed)
         self.model = AvilNetwork(config.network).to(self.device, memory_format=torch.channels_last)
@@ -208,6 +212,7 @@ class _Run:
                 "complete": complete,
             },
             "conditions": asdict(self.config.conditions),
+            TRAINED_CONDITIONS_KEY: self._trained_conditions,
             "episodes": {
                 "train": list(self.train.episode_names),
                 "validation": list(self.validation.episode_names),
