@@ -81,7 +81,7 @@ class TeleopServer:
         self._draw_scene()
         joint_range = self.session.ik.model.jnt_range[:6]
         self.gui: TeleopGui = build_gui(
-            self.server, config.scene, joint_range, self._blank_image(), self._actions.put
+            self.server, config.scene, joint_range, self._blank_image(), self.request
         )
         for slider in self.gui.joints:
             slider.on_update(self._on_joint_slider)
@@ -94,6 +94,10 @@ class TeleopServer:
 
     def start(self) -> None:
         self._thread.start()
+
+    def request(self, action: Action) -> None:
+        """Queue an action for the simulation thread, as a button or shortcut does."""
+        self._actions.put(action)
 
     def close(self) -> None:
         """Stop the simulation thread, discard an unsaved episode, stop the server."""

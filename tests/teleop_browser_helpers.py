@@ -46,11 +46,12 @@ def free_port() -> int:
 
 
 def open_teleop_page(page: Page, server: TeleopServer) -> None:
-    """Load the page and wait until its client and camera have reached the server."""
+    """Load the page; wait until its camera reached the server and its controls are drawn."""
     page.goto(server.url)
     wait_for(lambda: server.server.get_clients(), "the page to connect")
     client = next(iter(server.server.get_clients().values()))
     wait_for(lambda: client.camera.image_width > 0, "the page's camera")
+    page.get_by_role("button", name="Start recording [R]").wait_for(timeout=60_000)
 
 
 @contextmanager

@@ -53,7 +53,6 @@ def page() -> Iterator[Page]:
 @pytest.mark.browser
 def test_drag_and_record_from_the_page(server: TeleopServer, page: Page) -> None:
     open_teleop_page(page, server)
-    page.get_by_role("button", name="Start recording [R]").wait_for(timeout=30_000)
 
     page.keyboard.press("r")  # the shortcut
     wait_for(lambda: server.session.state is EpisodeState.RECORDING, "recording to start")
