@@ -8,13 +8,18 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from collector import contract
 from collector.recording_catalog import list_recordings
 from collector.recording_reader import open_recording
 from collector.recording_verify import verify_recording
+from collector.recording_writer import EpisodeWriter
 from collector.scene_config import SceneConfig
 from collector.teleop_cli import main
 from collector.teleop_gui import catalog_markdown, status_markdown
+from collector.teleop_server import TeleopServer, TeleopServerConfig
 from collector.teleop_session import EpisodeState, SessionConfig, TeleopSession
+from tests.recording_helpers import gradient_rgb, ground_truth, writer_config
+from tests.teleop_browser_helpers import free_port
 
 SCENE = SceneConfig(food_pieces=10)
 
@@ -110,3 +115,24 @@ def test_cli_bad_recordings_folder_is_one_line(
     assert main(["--recordings", str(not_a_folder)]) == 2
     error = capsys.readouterr().err.strip()
     assert error.count("\n") == 0 and str(not_a_folder) in error
+
+
+def test_server_recovers_partial_files_on_start(tmp_path: Path) -> None:
+    live = tmp_path / "live"
+    with EpisodeWriter(writer_config(live)) as writer:
+        for index in range(20):
+            writer.write_frame(index, rgb=gradient_rgb(index), **ground_truth(index))
+        crashed_bytes = writer.partial_path.read_bytes()
+    folder = tmp_path / "recordings"
+    folder.mkdir()
+    contract.partial_path(folder, "crashed").write_bytes(crashed_bytes)
+    config = TeleopServerConfig(session=SessionConfig(folder=folder), scene=SCENE, port=free_port())
+    server = TeleopServer(config)
+    try:
+        [result] = server.recovered
+        assert result.recording_path == contract.recording_path(folder, "crashed")
+        assert result.frames_recovered > 0
+        assert verify_recording(result.recording_path).ok
+        assert "**1 episodes**" in server.gui.catalog.content
+    finally:
+        server.close()
