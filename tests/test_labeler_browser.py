@@ -225,3 +225,45 @@ def test_duplicate_classes_copy_previous_jumps_and_60_undo_steps(
         boxes = api_json(base_url, "/api/recordings/ep.mcap/annotations")["frames"]["0"]["boxes"]
         assert boxes[0]["x_min"] == 23.0
         assert errors == []
+
+
+def test_zoom_resize_and_move_with_the_mouse(tmp_path: Path, browser_context) -> None:
+    write_episode(tmp_path, "ep", range(3))
+    with labeler_server(tmp_path, "--no-preannotate") as (_process, base_url):
+        api_json(
+            base_url,
+            "/api/recordings/ep.mcap/frames/0",
+            "PUT",
+            {"boxes": [box(100, 80, 180, 160)], "verified": False, "base_version": 0},
+        )
+        page, errors = open_page(browser_context, base_url, "#recording=ep.mcap&frame=0")
+        page.keyboard.press("+")
+        page.keyboard.press("+")  # zoom 1.25² about the canvas centre
+        rect = page.locator("#frame-canvas").bounding_box()
+        width, height = int(rect["width"]), int(rect["height"])
+        fit = min(width / 320, height / 240)
+        zoom = 1.25**2
+        scale = fit * zoom
+        centre_x, centre_y = width / 2, height / 2
+        left = centre_x - (centre_x - (width - 320 * fit) / 2) * zoom
+        top = centre_y - (centre_y - (height - 240 * fit) / 2) * zoom
+
+        def screen(x: float, y: float) -> tuple[float, float]:
+            return rect["x"] + left + x * scale, rect["y"] + top + y * scale
+
+        page.mouse.click(*screen(140, 120))  # select the box
+        page.mouse.move(*screen(180, 160))  # its bottom-right corner handle
+        page.mouse.down()
+        page.mouse.move(*screen(200, 170), steps=4)
+        page.mouse.up()
+        wait_saved(page)
+        page.mouse.move(*screen(120, 100))  # inside: move the whole box
+        page.mouse.down()
+        page.mouse.move(*screen(110, 90), steps=4)
+        page.mouse.up()
+        wait_saved(page)
+        labeled = api_json(base_url, "/api/recordings/ep.mcap/annotations")["frames"]["0"]
+        corners = [labeled["boxes"][0][k] for k in ("x_min", "y_min", "x_max", "y_max")]
+        assert corners == pytest.approx([90, 70, 190, 160], abs=0.5)
+        assert labeled["version"] == 3 and len(labeled["boxes"]) == 1
+        assert errors == []
