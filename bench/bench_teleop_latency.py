@@ -25,7 +25,6 @@ from collector.teleop_session import SessionConfig
 from tests.teleop_browser_helpers import (
     chromium_page,
     drag_gizmo_x_arrow,
-    free_port,
     open_teleop_page,
     wait_for,
 )
@@ -36,7 +35,7 @@ def main() -> None:
     parser.add_argument("--drags", type=int, default=4, help="mouse drags of 6 cm each")
     arguments = parser.parse_args()
     with tempfile.TemporaryDirectory() as folder:
-        config = TeleopServerConfig(session=SessionConfig(folder=Path(folder)), port=free_port())
+        config = TeleopServerConfig(session=SessionConfig(folder=Path(folder)), port=0)
         server = TeleopServer(config)
         server.start()
         try:

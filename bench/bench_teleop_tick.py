@@ -37,7 +37,7 @@ def main() -> None:
     parser.add_argument("--seconds", type=float, default=8.0, help="per phase")
     arguments = parser.parse_args()
     with tempfile.TemporaryDirectory() as folder:
-        config = TeleopServerConfig(session=SessionConfig(folder=Path(folder)), port=8190)
+        config = TeleopServerConfig(session=SessionConfig(folder=Path(folder)), port=0)
         server = TeleopServer(config)
         server.start()
         try:

@@ -6,7 +6,6 @@ Shared by the browser test and the drag-latency benchmark.
 from __future__ import annotations
 
 import shutil
-import socket
 import tempfile
 import time
 from collections.abc import Callable, Iterator
@@ -37,12 +36,6 @@ def wait_for(condition: Callable[[], object], what: str, timeout_s: float = 30.0
         if time.monotonic() > deadline_s:
             raise AssertionError(f"timed out after {timeout_s:.0f} s waiting for {what}")
         time.sleep(0.1)
-
-
-def free_port() -> int:
-    with socket.socket() as probe:
-        probe.bind(("127.0.0.1", 0))
-        return probe.getsockname()[1]
 
 
 def open_teleop_page(page: Page, server: TeleopServer) -> None:

@@ -21,7 +21,6 @@ from collector.teleop_session import EpisodeState, SessionConfig
 from tests.teleop_browser_helpers import (
     chromium_page,
     drag_gizmo_x_arrow,
-    free_port,
     open_teleop_page,
     wait_for,
 )
@@ -36,7 +35,7 @@ def server(tmp_path: Path) -> Iterator[TeleopServer]:
     config = TeleopServerConfig(
         session=SessionConfig(folder=tmp_path, operator="browser-test"),
         scene=SceneConfig(food_pieces=30),
-        port=free_port(),
+        port=0,
     )
     teleop = TeleopServer(config)
     teleop.start()

@@ -19,7 +19,6 @@ from collector.teleop_gui import catalog_markdown, status_markdown
 from collector.teleop_server import TeleopServer, TeleopServerConfig
 from collector.teleop_session import EpisodeState, SessionConfig, TeleopSession
 from tests.recording_helpers import gradient_rgb, ground_truth, writer_config
-from tests.teleop_browser_helpers import free_port
 
 SCENE = SceneConfig(food_pieces=10)
 
@@ -126,7 +125,7 @@ def test_server_recovers_partial_files_on_start(tmp_path: Path) -> None:
     folder = tmp_path / "recordings"
     folder.mkdir()
     contract.partial_path(folder, "crashed").write_bytes(crashed_bytes)
-    config = TeleopServerConfig(session=SessionConfig(folder=folder), scene=SCENE, port=free_port())
+    config = TeleopServerConfig(session=SessionConfig(folder=folder), scene=SCENE, port=0)
     server = TeleopServer(config)
     try:
         [result] = server.recovered
