@@ -267,3 +267,40 @@ def test_zoom_resize_and_move_with_the_mouse(tmp_path: Path, browser_context) ->
         assert corners == pytest.approx([90, 70, 190, 160], abs=0.5)
         assert labeled["version"] == 3 and len(labeled["boxes"]) == 1
         assert errors == []
+
+
+VOC = (
+    "<annotation><filename>ep_000001.jpg</filename>"
+    "<size><width>320</width><height>240</height><depth>3</depth></size>"
+    "<object><name>{name}</name><bndbox><xmin>11</xmin><ymin>21</ymin>"
+    "<xmax>60</xmax><ymax>80</ymax></bndbox></object></annotation>"
+)
+
+
+def test_import_and_export_from_the_page(tmp_path: Path, browser_context) -> None:
+    recordings = tmp_path / "recordings"
+    recordings.mkdir()
+    write_episode(recordings, "ep", range(3))
+    bad, good = tmp_path / "bad.xml", tmp_path / "ep_000001.xml"
+    bad.write_text(VOC.format(name="&lt;b&gt;plate&lt;/b&gt;"))  # the name is <b>plate</b>
+    good.write_text(VOC.format(name="bowl"))
+    with labeler_server(recordings, "--no-preannotate") as (_process, base_url):
+        page, errors = open_page(browser_context, base_url, "#recording=ep.mcap&frame=1")
+        page.set_input_files("#voc-files", [str(bad)])
+        page.wait_for_selector("#import-result li")
+        items = page.locator("#import-result li").all_text_contents()
+        assert items[0] == "nothing imported:"
+        assert "unknown class '<b>plate</b>'" in items[1]
+        assert page.locator("#import-result b").count() == 0
+        page.set_input_files("#voc-files", [str(good)])
+        page.wait_for_function(
+            "() => document.querySelector('#import-result li')?.textContent.startsWith('imported')"
+        )
+        page.wait_for_function("() => window.avilLabeler.editor.current.boxes.length === 1")
+        assert page.evaluate("window.avilLabeler.editor.current.boxes[0].source") == "imported"
+        page.click("button[data-export=coco]")
+        page.wait_for_function("() => document.querySelector('#export-result').textContent")
+        result = page.text_content("#export-result")
+        assert result.startswith("1 frames, 1 boxes → ")
+        assert (Path(result.split(" → ")[1]) / "annotations.json").is_file()
+        assert errors == []

@@ -184,7 +184,8 @@ const listItem = (text) => Object.assign(document.createElement("li"), { textCon
 
 async function importVoc(files) {
   const read = async (file) => ({ name: file.name, xml: await file.text() });
-  const documents = await Promise.all([...files].map(read));
+  const xmlFiles = [...files].filter((file) => file.name.toLowerCase().endsWith(".xml"));
+  const documents = await Promise.all(xmlFiles.map(read));
   const list = $("import-result");
   list.replaceChildren();
   try {
@@ -274,7 +275,9 @@ $("class-form").addEventListener("submit", (event) => {
 for (const button of document.querySelectorAll("[data-export]")) {
   button.addEventListener("click", () => exportLabels(button.dataset.export));
 }
-$("voc-files").addEventListener("change", (event) => importVoc(event.target.files));
+for (const input of [$("voc-files"), $("voc-folder")]) {
+  input.addEventListener("change", (event) => importVoc(event.target.files));
+}
 window.addEventListener("beforeunload", (event) => {
   if (editor.pendingSaves > 0) event.preventDefault();
 });
