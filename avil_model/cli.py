@@ -12,6 +12,7 @@ import os
 import sys
 from collections.abc import Sequence
 from pathlib import Path
+from typing import NoReturn
 
 from avil_model.config import ConditionFilter, NetworkConfig, TrainConfig
 from avil_model.errors import TrainingDiverged, TrainingInputError
@@ -22,9 +23,16 @@ EXIT_DIVERGED = 1
 EXIT_INTERRUPTED = 130
 
 
+class _OneLineErrorParser(argparse.ArgumentParser):
+    """Bad options are one line on stderr and exit code 2, without the usage block."""
+
+    def error(self, message: str) -> NoReturn:
+        self.exit(EXIT_BAD_INPUT, f"{self.prog}: error: {message} (see --help)\n")
+
+
 def parse_config(argv: Sequence[str] | None = None) -> TrainConfig:
     defaults, network = TrainConfig(recordings=Path()), NetworkConfig()
-    parser = argparse.ArgumentParser(prog="avil-train", description=__doc__.split("\n")[0])
+    parser = _OneLineErrorParser(prog="avil-train", description=__doc__.split("\n")[0])
     parser.add_argument("recordings", type=Path, help="folder of labeled *.mcap recordings")
     parser.add_argument("--output", type=Path, default=defaults.output, help="run folder")
     parser.add_argument("--epochs", type=int, help="epochs of both stages")
@@ -43,7 +51,12 @@ def parse_config(argv: Sequence[str] | None = None) -> TrainConfig:
     parser.add_argument("--stage2-lr", type=float, default=defaults.stage2_lr)
     parser.add_argument("--device", default=defaults.device, help="auto, cpu, cuda or cuda:N")
     parser.add_argument("--bf16", action="store_true", help="bfloat16 autocast for f1")
-    parser.add_argument("--threads", type=int, help="torch CPU threads per process")
+    parser.add_argument(
+        "--threads",
+        type=int,
+        help="torch CPU threads per process (default: cores / processes; on a machine shared "
+        "with other work, 1 is many times faster)",
+    )
     for name in ("bowl", "food", "position"):
         parser.add_argument(f"--{name}", action="append", default=[], help=f"train on this {name}")
     parser.add_argument("--verified-only", action="store_true", help="only verified labels")
@@ -65,8 +78,8 @@ def parse_config(argv: Sequence[str] | None = None) -> TrainConfig:
                 image_width_px=width_px, image_height_px=height_px, conv_widths=widths
             ),
             conditions=ConditionFilter(tuple(args.bowl), tuple(args.food), tuple(args.position)),
-            stage1_epochs=args.epochs or args.stage1_epochs,
-            stage2_epochs=args.epochs or args.stage2_epochs,
+            stage1_epochs=args.stage1_epochs if args.epochs is None else args.epochs,
+            stage2_epochs=args.stage2_epochs if args.epochs is None else args.epochs,
             batch_size=args.batch_size,
             stage1_lr=args.stage1_lr,
             stage2_lr=args.stage2_lr,

@@ -23,7 +23,7 @@ from avil_model.config import ConditionFilter, NetworkConfig
 from avil_model.errors import TrainingInputError
 from avil_model.labels import FrameLabel, recording_labels
 from collector import contract
-from collector.recording_reader import open_recording
+from collector.recording_reader import Recording, open_recording
 from collector.recording_types import RecordingError
 
 LabelSource = Callable[[Path, Path], dict[int, FrameLabel]]
@@ -98,7 +98,7 @@ def labeler_source(verified_only: bool) -> LabelSource:
     return source
 
 
-def _decode(recording: Any, network: NetworkConfig, labels: dict[int, FrameLabel]) -> Episode:
+def _decode(recording: Recording, network: NetworkConfig, labels: dict[int, FrameLabel]) -> Episode:
     size_px = (network.image_width_px, network.image_height_px)
     images = np.empty(
         (len(recording), network.image_height_px, network.image_width_px, 3), np.uint8

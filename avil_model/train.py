@@ -71,12 +71,12 @@ def train(config: TrainConfig, label_source: LabelSource | None = None) -> RunRe
 class _Run:
     def __init__(self, config: TrainConfig, label_source: LabelSource, processes: Processes):
         self.config, self.processes, self.device = config, processes, processes.device
-        self.resume_from = prepare_run_dir(config, write=processes.is_main)
         episodes = load_episodes(config.recordings, config.network, config.conditions, label_source)
         train_episodes, validation_episodes = split_episodes(
             episodes, config.validation_fraction, config.seed
         )
         _require_labels(config.recordings, episodes, train_episodes)
+        self.resume_from = prepare_run_dir(config, write=processes.is_main)
         self.normalization = JointNormalization.fit(
             np.concatenate([episode.joints_rad for episode in train_episodes])
         )

@@ -46,10 +46,12 @@ def run_cli(capsys: pytest.CaptureFixture[str], *args: str) -> str:
 
 def test_missing_and_empty_folders(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     missing = tmp_path / "nowhere"
-    assert f"{missing}: no such folder" in run_cli(capsys, str(missing))
+    output = tmp_path / "run"
+    assert f"{missing}: no such folder" in run_cli(capsys, str(missing), "--output", str(output))
     empty = tmp_path / "empty"
     empty.mkdir()
-    assert "no recordings (*.mcap)" in run_cli(capsys, str(empty), "--output", str(tmp_path / "r"))
+    assert "no recordings (*.mcap)" in run_cli(capsys, str(empty), "--output", str(output))
+    assert not output.exists()
 
 
 def test_unlabeled_recordings_say_how_many_frames_are_labeled_and_how_to_label(
@@ -160,3 +162,13 @@ def test_pickle_checkpoints_are_refused_without_unpickling(tmp_path: Path) -> No
         with pytest.raises(CheckpointError, match="a pickle checkpoint"):
             load_policy(path)
     assert not marker.exists()
+
+
+def test_bad_options_are_one_line(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    for options in (["--resolution", "abc"], ["--widths", "16,16"], ["--epochs", "0"]):
+        with pytest.raises(SystemExit) as caught:
+            cli.main([str(tmp_path), "--output", str(tmp_path / "run"), *options])
+        assert caught.value.code == 2
+        lines = capsys.readouterr().err.strip().splitlines()
+        assert len(lines) == 1 and lines[0].startswith("avil-train: error: "), lines
+    assert not (tmp_path / "run").exists()
