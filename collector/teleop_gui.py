@@ -19,6 +19,7 @@ import viser
 from collector.conditions import BOWLS, FOODS, POSITIONS_M
 from collector.contract import JOINT_NAMES
 from collector.recording_catalog import RecordingListing
+from collector.recovery import RecoveryResult
 from collector.scene_config import SceneConfig
 
 
@@ -105,7 +106,6 @@ def build_gui(
     """Add the controls to `server`'s page; every control calls `on_action`."""
     gui = server.gui
     buttons: dict[Action, viser.GuiButtonHandle] = {}
-    key_of = {shortcut.action: shortcut.key_label for shortcut in SHORTCUTS}
     camera = gui.add_image(camera_rgb, label="Recorded camera", format="jpeg")
     status = gui.add_markdown("")
     with gui.add_folder("Episode"):
@@ -115,7 +115,7 @@ def build_gui(
             (Action.DISCARD, "Discard"),
             (Action.RERECORD, "Re-record"),
         ):
-            buttons[action] = gui.add_button(f"{label} [{key_of[action]}]")
+            buttons[action] = gui.add_button(f"{label} [{key_label(action)}]")
         score = gui.add_dropdown("Score override", tuple(SCORE_CHOICES), initial_value="auto")
     with gui.add_folder("Scene"):
         bowl = gui.add_dropdown("Bowl", tuple(BOWLS), initial_value=scene.bowl)
@@ -124,7 +124,7 @@ def build_gui(
         distractors = gui.add_checkbox("Distractors", scene.distractors)
         seed = gui.add_number("Seed", scene.seed, min=0, step=1)
         randomise = gui.add_checkbox("Randomise seed on reset", False)
-        buttons[Action.RESET] = gui.add_button(f"Reset scene [{key_of[Action.RESET]}]")
+        buttons[Action.RESET] = gui.add_button(f"Reset scene [{key_label(Action.RESET)}]")
     with gui.add_folder("Joints (fine adjustment)", expand_by_default=False):
         joints = [
             gui.add_slider(name, min=float(low), max=float(high), step=0.001, initial_value=0.0)
@@ -143,6 +143,11 @@ def build_gui(
         bowl, food, position, distractors, seed, randomise, buttons[Action.TOGGLE_RECORDING],
         score, status, camera, joints, catalog,
     )  # fmt: skip
+
+
+def key_label(action: Action) -> str:
+    """The key that triggers `action`, as the page shows it."""
+    return next(shortcut.key_label for shortcut in SHORTCUTS if shortcut.action is action)
 
 
 def shortcuts_markdown() -> str:
@@ -199,3 +204,13 @@ def catalog_markdown(listings: list[RecordingListing]) -> str:
     if problems:
         parts.append("\n".join(problems))
     return "\n\n".join(parts)
+
+
+def recovery_markdown(results: list[RecoveryResult]) -> str:
+    """What the start-up recovery of partial files did, one line per file."""
+    return "\n\n".join(
+        f"Recovered {result.frames_recovered} frames into {result.recording_path.name}"
+        if result.recording_path is not None
+        else f"⚠️ {result.partial_path.name}: {result.problem}"
+        for result in results
+    )

@@ -25,11 +25,12 @@ from collector.recovery import RecoveryResult, recover_folder
 from collector.scene_config import SceneConfig
 from collector.teleop_gui import (
     SCORE_OF_ACTION,
-    SHORTCUTS,
     Action,
     TeleopGui,
     build_gui,
     catalog_markdown,
+    key_label,
+    recovery_markdown,
     status_markdown,
 )
 from collector.teleop_latency import LatencyLog
@@ -74,7 +75,7 @@ class TeleopServer:
         self._gizmo_goal: tuple[np.ndarray, np.ndarray, float] | None = None
         self._joint_goal: np.ndarray | None = None
         self._snap_requested = threading.Event()
-        self._message = self._recovery_message()
+        self._message = recovery_markdown(self.recovered)
         self._stop = threading.Event()
         self._thread = threading.Thread(target=self._run, name="teleop-sim", daemon=True)
         self.pacer = RealTimePacer(self.session.sim.control_period_s)
@@ -210,12 +211,17 @@ class TeleopServer:
                 score = session.stop()
                 self._message = (
                     f"Stopped: automatic score {score:g}. "
-                    f"Save [{_key(Action.SAVE)}] or discard [{_key(Action.DISCARD)}]."
+                    f"Save [{key_label(Action.SAVE)}] or discard [{key_label(Action.DISCARD)}]."
                 )
-                gui.toggle_button.label = f"Start recording [{_key(Action.TOGGLE_RECORDING)}]"
+                gui.toggle_button.label = f"Start recording [{key_label(Action.TOGGLE_RECORDING)}]"
                 return
-            self._restart(lambda config: session.start(config))
-            gui.toggle_button.label = f"Stop recording [{_key(Action.TOGGLE_RECORDING)}]"
+            if session.state is EpisodeState.REVIEW:
+                raise RuntimeError(
+                    f"save [{key_label(Action.SAVE)}] or discard [{key_label(Action.DISCARD)}] "
+                    "the stopped episode first"
+                )
+            self._restart(session.start)
+            gui.toggle_button.label = f"Stop recording [{key_label(Action.TOGGLE_RECORDING)}]"
             self._message = "Recording."
         elif action is Action.SAVE:
             override = gui.score_override
@@ -226,11 +232,11 @@ class TeleopServer:
             self._refresh_catalog()
         elif action is Action.DISCARD:
             session.discard()
-            gui.toggle_button.label = f"Start recording [{_key(Action.TOGGLE_RECORDING)}]"
+            gui.toggle_button.label = f"Start recording [{key_label(Action.TOGGLE_RECORDING)}]"
             self._message = "Discarded."
         elif action is Action.RERECORD:
-            self._restart(lambda config: session.rerecord(config))
-            gui.toggle_button.label = f"Stop recording [{_key(Action.TOGGLE_RECORDING)}]"
+            self._restart(session.rerecord)
+            gui.toggle_button.label = f"Stop recording [{key_label(Action.TOGGLE_RECORDING)}]"
             self._message = "Recording again."
         elif action is Action.RESET:
             if gui.randomise.value and session.state is EpisodeState.IDLE:
@@ -280,19 +286,6 @@ class TeleopServer:
     def _refresh_catalog(self) -> None:
         self.gui.catalog.content = catalog_markdown(list_recordings(self.config.session.folder))
 
-    def _recovery_message(self) -> str:
-        lines = [
-            f"Recovered {result.frames_recovered} frames into {result.recording_path.name}"
-            if result.recording_path is not None
-            else f"⚠️ {result.partial_path.name}: {result.problem}"
-            for result in self.recovered
-        ]
-        return "\n\n".join(lines)
-
     def _blank_image(self) -> np.ndarray:
         camera = self.session.scene.config.camera
         return np.zeros((camera.height_px, camera.width_px, 3), dtype=np.uint8)
-
-
-def _key(action: Action) -> str:
-    return next(shortcut.key_label for shortcut in SHORTCUTS if shortcut.action is action)
