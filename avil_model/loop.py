@@ -13,6 +13,7 @@ import torch
 from tqdm import tqdm
 
 from avil_model.distributed import Processes, barrier, mean_across
+from avil_model.errors import TrainingInputError
 from avil_model.train_state import Position, epoch_order
 
 
@@ -66,6 +67,11 @@ def run_stage(
     """Train `stage` from `start` to its last epoch; append one row per epoch to `rows`
     (process 0) and checkpoint through `save` after every epoch."""
     per_process = stage.sample_count // processes.world_size
+    if per_process == 0:
+        raise TrainingInputError(
+            f"stage {stage.number} has {stage.sample_count} training samples, fewer than the "
+            f"{processes.world_size} processes; record longer episodes or use fewer processes"
+        )
     steps_per_epoch = math.ceil(per_process / batch_size)
     total_steps = stage.epochs * steps_per_epoch
     if start.epoch == 0 and start.step == 0 and processes.is_main:

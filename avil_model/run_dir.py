@@ -11,7 +11,8 @@ from avil_model.config import TrainConfig
 from avil_model.errors import TrainingInputError
 
 CONFIG_JSON = "config.json"
-MAY_CHANGE_ON_RESUME = ("resume", "device", "threads")  # the rest must match the run's config
+# The rest must match the run's config; a lower learning rate continues a diverged run.
+MAY_CHANGE_ON_RESUME = ("resume", "device", "threads", "stage1_lr", "stage2_lr")
 
 
 def prepare_run_dir(config: TrainConfig, write: bool) -> Path | None:

@@ -158,7 +158,7 @@ class _Run:
             )
             raise TrainingDiverged(
                 f"{error}: loss is {error.loss}; training stopped and {kept}; "
-                f"lower --stage{stage.number}-lr or check the recordings, then rerun"
+                f"lower --stage{stage.number}-lr (or check the recordings) and rerun with --resume"
             ) from error
         if self.processes.is_main:
             run_files.plot_loss_curves(self.config.output, self.rows)

@@ -12,6 +12,7 @@ import sys
 import time
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from avil_model.checkpoint import latest_checkpoint, read_model
@@ -93,7 +94,18 @@ def test_non_finite_loss_stops_and_keeps_the_last_good_checkpoint(
     kept = latest_checkpoint(config.output)
     assert kept is not None and str(kept) in message
     _, sidecar = read_model(kept)
+    assert "--resume" in message
     assert sidecar["progress"] == {
         "stage": 1, "epoch": 2, "step": 0, "stage1_epochs": 2, "stage2_epochs": 3,
         "complete": False,
     }  # fmt: skip
+    result = train(dataclasses.replace(config, stage2_lr=1e-3, resume=True))
+    assert [(row["stage"], row["epoch"]) for row in result.rows][-4:] == [
+        (2, 0),
+        (2, 1),
+        (2, 2),
+        (2, 3),
+    ]
+    assert load_policy(config.output / "checkpoint").predict(
+        np.zeros((48, 64, 3), np.uint8), np.zeros((4, 6))
+    ).shape == (2, 6)
