@@ -35,7 +35,7 @@ from labeler.fill import fill_recording
 from labeler.frame_source import FrameSource
 from labeler.masks import box_mask
 from labeler.preannotate import ground_truth_boxes, preannotate_in_store, verify_in_store
-from labeler.recording_paths import RecordingPathError, resolve_recording_name
+from labeler.recording_paths import RecordingPathError, recording_id, resolve_recording_name
 from labeler.security import SecurityMiddleware
 from labeler.store import AnnotationStore, VersionConflict
 from labeler.voc_import import VocDocument, import_voc
@@ -67,15 +67,17 @@ def create_app(config: LabelerConfig) -> FastAPI:
     )
     app.include_router(page_routes())
 
-    def recording_path(name: str) -> Path:
+    def resolve(name: str) -> tuple[str, Path]:
+        """(database name, file) of a recording name from a URL; a link inside the folder
+        gets the name of the file it links to."""
         try:
-            return resolve_recording_name(folder, name)
+            path = resolve_recording_name(folder, name)
         except RecordingPathError as error:
             raise HTTPException(404, str(error)) from error
+        return recording_id(folder, path), path
 
-    def shape(name: str) -> tuple[int, int, int]:
+    def shape(path: Path) -> tuple[int, int, int]:
         """(frame count, width, height) of a recording."""
-        path = recording_path(name)
         try:
             return frames.read(path, lambda r: (len(r), r.camera.width_px, r.camera.height_px))
         except RecordingError as error:
@@ -92,7 +94,7 @@ def create_app(config: LabelerConfig) -> FastAPI:
         listing = []
         for entry in list_recordings(folder):
             name = entry.path.relative_to(folder).as_posix()
-            progress = store.progress(name)
+            progress = store.progress(recording_id(folder, entry.path))
             listing.append(
                 {
                     "name": name,
@@ -112,7 +114,7 @@ def create_app(config: LabelerConfig) -> FastAPI:
 
     @app.post("/api/recover")
     def recover(body: RecoverBody) -> JSONResponse:
-        path = recording_path(body.name)
+        _name, path = resolve(body.name)
         try:
             result = recover_partial(path)
         except RecordingError as error:
@@ -128,7 +130,8 @@ def create_app(config: LabelerConfig) -> FastAPI:
 
     @app.get("/api/recordings/{name:path}/annotations")
     def annotations(name: str) -> JSONResponse:
-        frame_count, width_px, height_px = shape(name)
+        name, path = resolve(name)
+        frame_count, width_px, height_px = shape(path)
         saved = store.frames(name)
         return JSONResponse(
             {
@@ -145,7 +148,7 @@ def create_app(config: LabelerConfig) -> FastAPI:
 
     @app.get("/api/recordings/{name:path}/frames/{index}.jpg")
     def frame_jpeg(name: str, index: int) -> Response:
-        path = recording_path(name)
+        _name, path = resolve(name)
         try:
             jpeg = frames.frame_jpeg(path, index)
         except IndexError as error:
@@ -158,14 +161,18 @@ def create_app(config: LabelerConfig) -> FastAPI:
 
     @app.get("/api/recordings/{name:path}/frames/{index}/mask.png")
     def frame_mask(name: str, index: int) -> Response:
-        _count, width_px, height_px = shape(name)
+        name, path = resolve(name)
+        frame_count, width_px, height_px = shape(path)
+        if not 0 <= index < frame_count:
+            raise HTTPException(404, f"{name} has no frame {index}")
         boxes = [labeled.box for labeled in store.get(name, index).boxes]
         _ok, png = cv2.imencode(".png", box_mask(boxes, width_px, height_px) * 255)
         return Response(png.tobytes(), media_type="image/png", headers=_NO_STORE)
 
     @app.put("/api/recordings/{name:path}/frames/{index}")
     def save_frame(name: str, index: int, body: FrameSaveBody) -> JSONResponse:
-        frame_count, width_px, height_px = shape(name)
+        name, path = resolve(name)
+        frame_count, width_px, height_px = shape(path)
         if not 0 <= index < frame_count:
             raise HTTPException(404, f"{name} has no frame {index}")
         problems = body.problems(width_px, height_px, store.classes())
@@ -182,13 +189,15 @@ def create_app(config: LabelerConfig) -> FastAPI:
 
     @app.post("/api/recordings/{name:path}/fill")
     def fill(name: str, _body: EmptyBody) -> JSONResponse:
-        frame_count, _w, _h = shape(name)
+        name, path = resolve(name)
+        frame_count, _w, _h = shape(path)
         changed = fill_recording(store, name, frame_count)
         return JSONResponse({"frames_changed": changed}, headers=_NO_STORE)
 
     @app.post("/api/recordings/{name:path}/verify")
     def verify(name: str, body: VerifyRangeBody) -> JSONResponse:
-        frame_count, _w, _h = shape(name)
+        name, path = resolve(name)
+        frame_count, _w, _h = shape(path)
         if not 0 <= body.first <= body.last < frame_count:
             raise HTTPException(422, f"range {body.first}..{body.last} not in 0..{frame_count - 1}")
         changed = verify_in_store(store, name, frame_count, range(body.first, body.last + 1))
@@ -196,8 +205,9 @@ def create_app(config: LabelerConfig) -> FastAPI:
 
     @app.post("/api/recordings/{name:path}/preannotate")
     def preannotate(name: str, _body: EmptyBody) -> JSONResponse:
-        shape(name)
-        truth = frames.read(recording_path(name), ground_truth_boxes)
+        name, path = resolve(name)
+        shape(path)
+        truth = frames.read(path, ground_truth_boxes)
         changed = preannotate_in_store(store, name, truth)
         return JSONResponse({"frames_changed": changed}, headers=_NO_STORE)
 

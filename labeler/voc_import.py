@@ -18,6 +18,7 @@ from labeler.frame_source import FrameSource
 from labeler.recording_paths import (
     RecordingPathError,
     parse_frame_image_name,
+    recording_id,
     resolve_recording_name,
 )
 from labeler.store import AnnotationStore
@@ -87,6 +88,7 @@ def _match(
     recording, index = parsed
     try:
         path = resolve_recording_name(recordings_folder, recording)
+        parsed = recording_id(recordings_folder, path), index
         frame_count, width_px, height_px = frames.read(
             path, lambda r: (len(r), r.camera.width_px, r.camera.height_px)
         )

@@ -96,6 +96,7 @@ def test_annotations_frames_and_masks(folder: Path) -> None:
         assert png.headers["content-type"] == "image/png"
         mask = cv2.imdecode(np.frombuffer(png.content, np.uint8), cv2.IMREAD_GRAYSCALE)
         assert mask.shape == (240, 320) and box_of_mask(mask > 0) == BoxPx(10, 20, 50, 70)
+        assert client.get(f"{EP}/frames/{FRAMES}/mask.png").status_code == 404
 
 
 def test_saves_are_versioned_and_a_stale_save_gets_409(folder: Path) -> None:

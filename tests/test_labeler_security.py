@@ -61,6 +61,13 @@ def test_a_link_inside_the_folder_to_a_file_inside_is_served(folder: Path) -> No
     os.symlink(folder / "ep.mcap", folder / "alias.mcap")
     with labeler_client(folder) as client:
         assert client.get("/api/recordings/alias.mcap/frames/0.jpg").status_code == 200
+        saved = client.put(
+            "/api/recordings/alias.mcap/frames/1", json=save_body([box(1, 1, 9, 9)], 0)
+        )
+        assert saved.status_code == 200
+        assert (
+            "1" in client.get(f"{EP}/annotations").json()["frames"]
+        )  # one file, one set of labels
 
 
 @pytest.mark.parametrize(
