@@ -56,7 +56,7 @@ class SceneView:
                 batched_wxyzs=np.tile(np.array([1.0, 0.0, 0.0, 0.0], dtype=np.float32), (count, 1)),
                 batched_positions=data.xpos[self._food.body_ids].astype(np.float32),
                 batched_scales=self._food.radii_m,
-                batched_colors=self._food.rgb,
+                batched_colors=_srgb_to_linear_255(self._food.rgb),
                 opacity=None if self._food.opacity >= 1.0 else self._food.opacity,
                 lod="off",
                 cast_shadow=False,
@@ -81,3 +81,11 @@ class SceneView:
             frame.remove()
         if self._food_handle is not None:
             self._food_handle.remove()
+
+
+def _srgb_to_linear_255(rgb: tuple[int, int, int]) -> np.ndarray:
+    """viser's batched meshes take instance colours as linear RGB (three.js `setColorAt`),
+    its plain meshes as sRGB: convert so the food looks as MuJoCo draws it."""
+    srgb = np.asarray(rgb, dtype=float) / 255.0
+    linear = np.where(srgb <= 0.04045, srgb / 12.92, ((srgb + 0.055) / 1.055) ** 2.4)
+    return np.round(linear * 255.0).astype(np.uint8)
