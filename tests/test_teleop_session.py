@@ -15,10 +15,11 @@ from collector.recording_verify import verify_recording
 from collector.recording_writer import EpisodeWriter
 from collector.scene_config import SceneConfig
 from collector.teleop_cli import main
-from collector.teleop_gui import catalog_markdown, status_markdown
+from collector.teleop_gui import Action, catalog_markdown, status_markdown
 from collector.teleop_server import TeleopServer, TeleopServerConfig
 from collector.teleop_session import EpisodeState, SessionConfig, TeleopSession
 from tests.recording_helpers import gradient_rgb, ground_truth, writer_config
+from tests.teleop_browser_helpers import wait_for
 
 SCENE = SceneConfig(food_pieces=10)
 
@@ -133,5 +134,31 @@ def test_server_recovers_partial_files_on_start(tmp_path: Path) -> None:
         assert result.frames_recovered > 0
         assert verify_recording(result.recording_path).ok
         assert "**1 episodes**" in server.gui.catalog.content
+    finally:
+        server.close()
+
+
+def test_server_applies_page_actions_between_ticks(tmp_path: Path) -> None:
+    config = TeleopServerConfig(session=SessionConfig(folder=tmp_path), scene=SCENE, port=0)
+    server = TeleopServer(config)
+    server.start()
+    try:
+        scene_before = server.session.scene
+        server.gui.bowl.value = "PS"
+        server.request(Action.RESET)
+        wait_for(lambda: server.session.scene is not scene_before, "the scene to be rebuilt")
+        assert server.session.scene_config.bowl == "PS"
+        server.request(Action.TOGGLE_RECORDING)
+        wait_for(lambda: server.session.frames_written >= 5, "frames to be recorded")
+        server.request(Action.SCORE_1)
+        server.request(Action.TOGGLE_RECORDING)
+        server.request(Action.TOGGLE_RECORDING)  # refused in review: save or discard first
+        server.request(Action.SAVE)
+        wait_for(lambda: server.session.last_saved is not None, "the episode to be saved")
+        with open_recording(server.session.last_saved) as recording:
+            assert recording.scene_config["bowl"] == "PS"
+            assert recording.metadata.outcome.score_override == 1.0
+        assert "| PS | granular | P1 | 1 |" in server.gui.catalog.content
+        assert server.session.state is EpisodeState.IDLE
     finally:
         server.close()
