@@ -23,6 +23,7 @@ from avil_model.config import ConditionFilter, TrainConfig
 from avil_model.eval_cli import evaluate
 from avil_model.evaluation import EvaluationConfig
 from avil_model.evaluation_grid import GridSpec
+from avil_model.rollout import RolloutConfig
 from avil_model.train import train
 from collector import contract
 from collector.demos import SUMMARY_FILE, DemosConfig, make_demos
@@ -41,6 +42,7 @@ class PipelineConfig:
     labeled_frames: int = 1304  # verified masks for stage 1, as many as the paper's
     train: TrainConfig = field(default_factory=lambda: TrainConfig(recordings=Path()))
     grid: GridSpec = field(default_factory=GridSpec)
+    rollout: RolloutConfig = field(default_factory=RolloutConfig)
     workers: int = 2  # evaluation worker processes
     seed: int = 0
 
@@ -101,6 +103,7 @@ def run_pipeline(config: PipelineConfig) -> dict[str, Any]:
         output=config.output / "eval",
         checkpoint=result.checkpoint,
         grid=replace(config.grid, base_seed=config.seed),
+        rollout=config.rollout,
         workers=config.workers,
     )
     summary = _timed(timings, "evaluation grid", lambda: evaluate(evaluation))
