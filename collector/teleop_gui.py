@@ -116,7 +116,10 @@ def build_gui(
             (Action.RERECORD, "Re-record"),
         ):
             buttons[action] = gui.add_button(f"{label} [{key_label(action)}]")
-        score = gui.add_dropdown("Score override", tuple(SCORE_CHOICES), initial_value="auto")
+        score_keys = "/".join(key_label(action) for action in SCORE_OF_ACTION)
+        score = gui.add_dropdown(
+            f"Score [{score_keys}]", tuple(SCORE_CHOICES), initial_value="auto"
+        )
     with gui.add_folder("Scene"):
         bowl = gui.add_dropdown("Bowl", tuple(BOWLS), initial_value=scene.bowl)
         food = gui.add_dropdown("Food", tuple(FOODS), initial_value=scene.food)
@@ -130,7 +133,7 @@ def build_gui(
             gui.add_slider(name, min=float(low), max=float(high), step=0.001, initial_value=0.0)
             for name, (low, high) in zip(JOINT_NAMES, joint_range_rad, strict=True)
         ]
-    with gui.add_folder("Keyboard shortcuts", expand_by_default=False):
+    with gui.add_folder("Keyboard shortcuts"):
         gui.add_markdown(shortcuts_markdown())
     with gui.add_folder("Recordings in this folder"):
         catalog = gui.add_markdown("")
