@@ -25,9 +25,9 @@ from collector.scene_config import SceneConfig
 
 class Action(enum.Enum):
     TOGGLE_RECORDING = "start / stop recording"
-    SAVE = "save the stopped episode"
+    SAVE = "keep (save) the stopped episode"
     DISCARD = "discard the episode"
-    RERECORD = "re-record: discard and start again"
+    RERECORD = "go again: discard and re-record"
     RESET = "reset the scene (new seed when randomising)"
     SCORE_AUTO = "score: automatic"
     SCORE_1 = "score override: 1"
@@ -44,16 +44,17 @@ class Shortcut:
 
 SHORTCUTS: tuple[Shortcut, ...] = (
     Shortcut(Action.TOGGLE_RECORDING, "R", "R"),
-    Shortcut(Action.SAVE, "S", "S"),
-    Shortcut(Action.DISCARD, "D", "D"),
-    Shortcut(Action.RERECORD, "E", "E"),
+    Shortcut(Action.SAVE, "K", "K"),
+    Shortcut(Action.DISCARD, "X", "X"),
+    Shortcut(Action.RERECORD, "G", "G"),
     Shortcut(Action.RESET, "N", "N"),
-    Shortcut(Action.SCORE_AUTO, "A", "A"),
+    Shortcut(Action.SCORE_AUTO, "U", "U"),
     Shortcut(Action.SCORE_1, "1", "1"),
     Shortcut(Action.SCORE_07, "7", "7"),
     Shortcut(Action.SCORE_0, "0", "0"),
 )
-"""Letters and digits only: Space and Enter would also press the button that has focus."""
+"""Keys viser leaves free: W A S D Q E and the arrows move its camera, and Space or Enter
+would also press the button that has focus."""
 SCORE_CHOICES: dict[str, float | None] = {"auto": None, "1": 1.0, "0.7": 0.7, "0": 0.0}
 SCORE_OF_ACTION: dict[Action, str] = {
     Action.SCORE_AUTO: "auto",

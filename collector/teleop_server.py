@@ -52,9 +52,9 @@ class TeleopServerConfig:
     view_hz: float = 30.0  # body and food poses sent to the page
     camera_view_hz: float = 5.0  # the camera image shown beside the 3D view
     status_hz: float = 4.0
-    gizmo_scale_m: float = 0.18
-    view_from_m: tuple[float, float, float] = (0.85, 1.25, 0.75)  # the page's first viewpoint
-    view_at_m: tuple[float, float, float] = (-0.05, 0.35, 0.20)
+    gizmo_scale_m: float = 0.15
+    view_from_m: tuple[float, float, float] = (0.55, 1.05, 0.60)  # the page's first viewpoint
+    view_at_m: tuple[float, float, float] = (-0.05, 0.42, 0.18)
 
 
 class TeleopServer:

@@ -69,7 +69,7 @@ def test_drag_and_record_from_the_page(server: TeleopServer, page: Page) -> None
     wait_for(arm_arrived, "the arm to reach the dragged pose")
     page.get_by_role("button", name="Stop recording [R]").click()  # the button
     wait_for(lambda: server.session.state is EpisodeState.REVIEW, "recording to stop")
-    page.keyboard.press("s")
+    page.keyboard.press("k")  # the shortcut
     wait_for(lambda: server.session.last_saved is not None, "the episode to be saved")
     ARTIFACTS.mkdir(exist_ok=True)
     page.screenshot(path=str(ARTIFACTS / "teleop_page.png"))
