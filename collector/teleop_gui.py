@@ -131,7 +131,9 @@ def build_gui(
         buttons[Action.RESET] = gui.add_button(f"Reset scene [{key_label(Action.RESET)}]")
     with gui.add_folder("Joints (fine adjustment)", expand_by_default=False):
         joints = [
-            gui.add_slider(name, min=float(low), max=float(high), step=0.001, initial_value=0.0)
+            gui.add_slider(
+                f"{name} (rad)", min=float(low), max=float(high), step=0.001, initial_value=0.0
+            )
             for name, (low, high) in zip(JOINT_NAMES, joint_range_rad, strict=True)
         ]
     with gui.add_folder("Keyboard shortcuts"):
@@ -144,9 +146,19 @@ def build_gui(
         command = gui.add_command(shortcut.action.value, hotkey=shortcut.hotkey)
         command.on_trigger(lambda _event, action=shortcut.action: on_action(action))
     return TeleopGui(
-        bowl, food, position, distractors, seed, randomise, buttons[Action.TOGGLE_RECORDING],
-        score, status, camera, joints, catalog,
-    )  # fmt: skip
+        bowl=bowl,
+        food=food,
+        position=position,
+        distractors=distractors,
+        seed=seed,
+        randomise=randomise,
+        toggle_button=buttons[Action.TOGGLE_RECORDING],
+        score=score,
+        status=status,
+        camera=camera,
+        joints=joints,
+        catalog=catalog,
+    )
 
 
 def key_label(action: Action) -> str:
