@@ -68,7 +68,7 @@ def config_from_arguments(arguments: argparse.Namespace) -> TeleopServerConfig:
         seed=arguments.seed,
     )
     return TeleopServerConfig(
-        session=SessionConfig(folder=arguments.recordings, operator=arguments.operator),
+        session=SessionConfig(folder=arguments.folder, operator=arguments.operator),
         scene=scene,
         host=arguments.host,
         port=arguments.port,
@@ -79,10 +79,11 @@ def _parser() -> argparse.ArgumentParser:
     defaults = SceneConfig()
     parser = argparse.ArgumentParser(prog=PROGRAM, description=__doc__.splitlines()[0])
     parser.add_argument(
-        "--recordings",
+        "folder",
+        nargs="?",
         type=Path,
         default=contract.DEFAULT_RECORDINGS_DIR,
-        help="folder the episodes are written to (default: %(default)s)",
+        help="recordings folder the episodes are written to (default: %(default)s)",
     )
     parser.add_argument("--port", type=int, default=8080, help="default: %(default)s")
     parser.add_argument(

@@ -112,7 +112,7 @@ def test_cli_bad_recordings_folder_is_one_line(
 ) -> None:
     not_a_folder = tmp_path / "file"
     not_a_folder.write_text("x")
-    assert main(["--recordings", str(not_a_folder)]) == 2
+    assert main([str(not_a_folder)]) == 2
     error = capsys.readouterr().err.strip()
     assert error.count("\n") == 0 and str(not_a_folder) in error
 
