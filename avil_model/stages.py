@@ -15,7 +15,7 @@ from avil_model.network import ActionHead, SpatialAttention, attention_centroid,
 from avil_model.quality import AttentionQuality, attention_quality
 from avil_model.samples import JointNormalization, SplitSamples
 
-EVAL_BATCH = 128  # frames per forward pass outside training
+EVAL_BATCH = 16  # frames per forward pass outside training (2x faster on CPU than 128: cache)
 
 
 def autocast(device: torch.device, bf16: bool) -> contextlib.AbstractContextManager[None]:
