@@ -46,7 +46,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     try:
         threading.Event().wait()
     except KeyboardInterrupt:
-        print("stopping; an unsaved episode is discarded")
+        unsaved = server.session.recording_path
+        print("stopping" if unsaved is None else f"stopping; discarding {unsaved.name}")
     finally:
         server.close()
     return 0
