@@ -125,3 +125,20 @@ def test_step_towards_turns_at_bounded_angular_speed() -> None:
     _, rot = step_towards(pos, np.eye(3), pos, half_turn, 0.1, limits)
     angle_rad = np.arccos(np.clip((np.trace(rot) - 1.0) / 2.0, -1.0, 1.0))
     assert angle_rad == pytest.approx(limits.max_angular_speed_rad_s * 0.1)
+
+
+def test_tilting_the_gizmo_tilts_the_physical_cup(controller: TeleopController) -> None:
+    pos_m, rot = controller.goal_pose
+    tilt = np.array(
+        [[1.0, 0.0, 0.0], [0.0, np.cos(0.4), -np.sin(0.4)], [0.0, np.sin(0.4), np.cos(0.4)]]
+    )
+    goal_rot = rot @ tilt  # 0.4 rad about the cup's own x axis: tip up or down
+    controller.set_goal_pose(pos_m, goal_rot)
+    steps = joint_steps_rad(controller, 90)
+    controller.sim.hold(0.5)
+    sim = controller.sim
+    cup_rot = sim.data.site_xmat[sim.model.site(CUP_CENTER_SITE).id].reshape(3, 3)
+    error_rad = np.arccos(np.clip((np.trace(goal_rot.T @ cup_rot) - 1.0) / 2.0, -1.0, 1.0))
+    assert error_rad < np.deg2rad(1.5)
+    assert np.linalg.norm(cup_position_m(controller) - pos_m) < 0.003
+    assert steps.max() <= controller.ik.config.max_joint_speed_rad_s / 60.0 + 1e-9
