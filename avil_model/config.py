@@ -1,11 +1,15 @@
 """Configs of the AVIL network and of a training run, as dataclasses with units in comments.
 
 Defaults follow the paper (k=4, m=2, 64-d embeddings, Adam 1e-4, batch 8, cosine schedule,
-200 epochs per stage) except where the paper leaves a choice open: channel widths 16-16-16-16
-and a 96x72 training image were picked by measurement on a 2-core CPU (see
-`bench/bench_train_throughput.py`): they keep the camera's 4:3 aspect and bring the paper's
-full schedule on ~1,300 labeled frames under 20 minutes there, while a 16-wide first layer is
-no slower than an 8-wide one and wider layers cost 3x.
+200 epochs per stage) except where the paper leaves a choice open, picked by measurement on
+the 2-core CPU (`bench/bench_train_resolution.py`, `bench/bench_train_schedule.py`):
+
+- 96x72 training images keep the camera's 4:3 aspect. Stage-1 samples/s relative to 96x72
+  were 1.8x at 64x48, 0.78x at 96x96 and 0.52x at 128x96; at 96x72 the paper's schedule
+  (200 + 200 epochs on 1,304 frames) projects under 20 minutes on an idle machine, at
+  128x96 stage 1 alone takes about that long.
+- f1 widths 16-16-16-16: 16-32-32-32 is 2.4x slower, an 8-wide first layer no faster
+  beyond noise (AVX-512 blocks are 16 floats).
 """
 
 from __future__ import annotations
