@@ -15,7 +15,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import shutil
 import subprocess
 import sys
 import tempfile
@@ -26,8 +25,10 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
-from playwright.sync_api import Page, sync_playwright
+from playwright.sync_api import Page
 from recording_bench_episode import CAMERA_HZ, synthetic_frames
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # the tests' browser helper
 
 from collector.bowl_box import BoxPx
 from collector.camera import CameraIntrinsics
@@ -36,20 +37,10 @@ from collector.recording_types import SpoonTipPose
 from collector.recording_writer import EpisodeWriter, EpisodeWriterConfig
 from collector.scene_config import CameraConfig, SceneConfig
 from labeler.masks import frame_boxes
+from tests.chromium import chromium_context
 
 WIDTH_PX, HEIGHT_PX = 320, 240
 STATIC_BOX = BoxPx(96, 96, 192, 168)
-CHROMIUM_ARGS = [
-    "--headless",
-    "--no-sandbox",
-    "--disable-gpu",
-    "--disable-quic",
-    "--no-first-run",
-    "--disable-background-networking",
-    "--disable-component-update",
-    "--disable-sync",
-    "--enable-unsafe-swiftshader",
-]
 
 
 def moving_box(index: int, frame_count: int) -> BoxPx:
@@ -190,14 +181,10 @@ def main() -> None:
     frames = parser.parse_args().frames
     box_by_kind = {"static": lambda _i: STATIC_BOX, "moving": lambda i: moving_box(i, frames)}
     results = []
-    with tempfile.TemporaryDirectory() as temp, sync_playwright() as playwright:
-        context = playwright.chromium.launch_persistent_context(
-            Path(temp) / "profile",
-            executable_path=shutil.which("chromium"),
-            args=CHROMIUM_ARGS,
-            headless=True,
-            viewport={"width": 1280, "height": 800},
-        )
+    with (
+        tempfile.TemporaryDirectory() as temp,
+        chromium_context(Path(temp) / "profile", {"width": 1280, "height": 800}) as context,
+    ):
         for number, (title, kind, preannotated, workflow) in enumerate(WORKFLOWS):
             folder = Path(temp) / f"workflow{number}"
             folder.mkdir()
@@ -224,7 +211,6 @@ def main() -> None:
                 f"worst IoU {worst_iou:.3f}",
                 flush=True,
             )
-        context.close()
     summary = "; ".join(f"{title}: {driver.actions}" for title, driver, _ in results)
     print(f"labeling effort, user actions for {frames} frames (LabelImg ~{3 * frames}): {summary}")
 

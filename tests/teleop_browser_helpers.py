@@ -5,29 +5,18 @@ Shared by the browser test and the drag-latency benchmark.
 
 from __future__ import annotations
 
-import shutil
 import tempfile
 import time
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
+from pathlib import Path
 
 import numpy as np
-from playwright.sync_api import Page, sync_playwright
+from playwright.sync_api import Page
 
 from collector.teleop_limits import quat_to_rotation
 from collector.teleop_server import TeleopServer
-
-CHROMIUM_ARGS = [
-    "--headless",
-    "--no-sandbox",
-    "--disable-gpu",
-    "--disable-quic",
-    "--no-first-run",
-    "--disable-background-networking",
-    "--disable-component-update",
-    "--disable-sync",
-    "--enable-unsafe-swiftshader",
-]
+from tests.chromium import chromium_context
 
 
 def wait_for(condition: Callable[[], object], what: str, timeout_s: float = 30.0) -> None:
@@ -50,17 +39,11 @@ def open_teleop_page(page: Page, server: TeleopServer) -> None:
 @contextmanager
 def chromium_page(viewport: dict[str, int]) -> Iterator[Page]:
     """A page of a fresh headless chromium profile (field notes: flags for SwiftShader)."""
-    chromium = shutil.which("chromium")
-    if chromium is None:
-        raise RuntimeError("the Debian chromium package is needed (apt-get install chromium)")
-    with tempfile.TemporaryDirectory() as profile, sync_playwright() as playwright:
-        context = playwright.chromium.launch_persistent_context(
-            profile, executable_path=chromium, args=CHROMIUM_ARGS, headless=True, viewport=viewport
-        )
-        try:
-            yield context.new_page()
-        finally:
-            context.close()
+    with (
+        tempfile.TemporaryDirectory() as profile,
+        chromium_context(Path(profile), viewport) as context,
+    ):
+        yield context.new_page()
 
 
 def screen_point(server: TeleopServer, world_m: np.ndarray) -> tuple[float, float]:

@@ -3,49 +3,26 @@
 from __future__ import annotations
 
 import json
-import shutil
 import urllib.request
 from collections.abc import Iterator
 from pathlib import Path
 
 import pytest
 
+from tests.chromium import chromium_context
 from tests.labeler_helpers import box, labeler_server
 from tests.recording_helpers import write_episode
 
-playwright_api = pytest.importorskip("playwright.sync_api")
 pytestmark = pytest.mark.browser
 
 ARTIFACTS = Path(__file__).resolve().parents[1] / "artifacts"
-CHROMIUM_ARGS = [
-    "--headless",
-    "--no-sandbox",
-    "--disable-gpu",
-    "--disable-quic",
-    "--no-first-run",
-    "--disable-background-networking",
-    "--disable-component-update",
-    "--disable-sync",
-    "--enable-unsafe-swiftshader",
-]
 SCRIPT_CLASS = '<img src=x onerror="window.injected=1">'
 
 
 @pytest.fixture
 def browser_context(tmp_path: Path) -> Iterator:
-    chromium = shutil.which("chromium")
-    if chromium is None:
-        pytest.skip("Debian chromium is not installed")
-    with playwright_api.sync_playwright() as playwright:
-        context = playwright.chromium.launch_persistent_context(
-            tmp_path / "profile",
-            executable_path=chromium,
-            args=CHROMIUM_ARGS,
-            headless=True,
-            viewport={"width": 1280, "height": 800},
-        )
+    with chromium_context(tmp_path / "profile", {"width": 1280, "height": 800}) as context:
         yield context
-        context.close()
 
 
 def api_json(base_url: str, path: str, method: str = "GET", body: dict | None = None) -> dict:
