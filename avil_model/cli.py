@@ -54,8 +54,8 @@ def parse_config(argv: Sequence[str] | None = None) -> TrainConfig:
     parser.add_argument(
         "--threads",
         type=int,
-        help="torch CPU threads per process (default: cores / processes; on a machine shared "
-        "with other work, 1 is many times faster)",
+        help="torch CPU threads per process (default: cores / processes, or 1 when the "
+        "machine is already busy: there 1 thread is many times faster)",
     )
     for name in ("bowl", "food", "position"):
         parser.add_argument(f"--{name}", action="append", default=[], help=f"train on this {name}")

@@ -92,7 +92,7 @@ class TrainConfig:
     seed: int = 0
     device: str = "auto"  # "auto" (cuda if present), "cpu", "cuda", "cuda:1"
     bf16: bool = False  # bfloat16 autocast for f1 (CPU with AVX-512 bf16, or GPU)
-    threads: int | None = None  # torch CPU threads; None: cores / local processes
+    threads: int | None = None  # torch CPU threads; None: distributed.default_threads
     checkpoint_every_steps: int = 0  # also checkpoint mid-epoch; 0: at epoch ends only
     resume: bool = False  # continue the run in `output` from its last checkpoint
 

@@ -43,10 +43,20 @@ def start_processes(device_option: str, threads: int | None) -> Processes:
     local_world_size = int(os.environ.get("LOCAL_WORLD_SIZE", str(world_size)))
     device = _device(device_option, local_rank)
     if device.type == "cpu":
-        torch.set_num_threads(threads or max(1, (os.cpu_count() or 1) // local_world_size))
+        torch.set_num_threads(threads or default_threads(local_world_size))
     if world_size > 1 and not dist.is_initialized():
         dist.init_process_group(backend="nccl" if device.type == "cuda" else "gloo")
     return Processes(rank, world_size, local_world_size, device)
+
+
+def default_threads(local_world_size: int) -> int:
+    """CPU threads per process: the cores shared by the local processes, but 1 when the
+    machine is already busy (1-minute load average at least half the cores), where OpenMP
+    threads waiting on each other made 2-thread training ~10x slower than 1 thread."""
+    cores = os.cpu_count() or 1
+    if os.getloadavg()[0] >= cores / 2:
+        return 1
+    return max(1, cores // local_world_size)
 
 
 def mean_across(value: torch.Tensor, processes: Processes) -> torch.Tensor:

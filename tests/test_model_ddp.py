@@ -9,7 +9,9 @@ import sys
 from pathlib import Path
 
 import numpy as np
+import pytest
 
+from avil_model.distributed import default_threads
 from avil_model.policy import load_policy
 from tests.model_helpers import write_labeled_recordings
 
@@ -49,3 +51,13 @@ def test_two_processes_share_each_epoch_and_write_one_checkpoint(tmp_path: Path)
     assert rows[5]["val_loss"] < rows[3]["val_loss"]
     policy = load_policy(output / "checkpoint")
     assert policy.predict(np.zeros((48, 64, 3), np.uint8), np.zeros((4, 6))).shape == (2, 6)
+
+
+def test_default_threads_share_the_cores_and_drop_to_one_on_a_busy_machine(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    monkeypatch.setattr(os, "cpu_count", lambda: 8)
+    monkeypatch.setattr(os, "getloadavg", lambda: (0.5, 0.5, 0.5))
+    assert default_threads(1) == 8 and default_threads(2) == 4 and default_threads(16) == 1
+    monkeypatch.setattr(os, "getloadavg", lambda: (4.0, 1.0, 1.0))
+    assert default_threads(1) == 1
