@@ -13,6 +13,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 from pathlib import Path
 
+import numpy as np
+
 from collector.bowl_box import bowl_box_px
 from collector.camera_worker import CameraWorker, RenderedFrame
 from collector.food_state import food_state, success_score
@@ -61,6 +63,7 @@ class EpisodeRecorder:
         )
         self._camera = CameraWorker(scene)
         self._frames_submitted = 0
+        self.last_frame_rgb: np.ndarray | None = None  # the newest frame written, for display
 
     @property
     def frames_written(self) -> int:
@@ -109,3 +112,4 @@ class EpisodeRecorder:
                 spoon_tip=SpoonTipPose.from_rotation(frame.tip_pos_m, frame.tip_rot),
                 food_state=food_state(scene, food_xyz, frame.cup_pos_m, frame.cup_rot),
             )
+            self.last_frame_rgb = frame.rgb

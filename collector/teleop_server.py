@@ -265,6 +265,12 @@ class TeleopServer:
             slider.value = float(value)
 
     def _update_camera(self) -> None:
+        """Show the camera: while recording, the recorder's own newest frame (no second
+        render); otherwise a frame rendered for the view."""
+        recorded = self.session.recorded_frame_rgb
+        if recorded is not None:
+            self.gui.camera.image = recorded
+            return
         frames = self._camera.ready()
         if frames:
             self.gui.camera.image = frames[-1].rgb

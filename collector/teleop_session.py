@@ -14,6 +14,8 @@ from dataclasses import dataclass
 from datetime import UTC, datetime
 from pathlib import Path
 
+import numpy as np
+
 from collector import contract
 from collector.episode_recorder import EpisodeRecorder, RecorderConfig
 from collector.ik import SpoonIK
@@ -80,6 +82,13 @@ class TeleopSession:
     @property
     def frames_written(self) -> int:
         return 0 if self._recorder is None else self._recorder.frames_written
+
+    @property
+    def recorded_frame_rgb(self) -> np.ndarray | None:
+        """The newest frame of the episode being recorded (None when not recording)."""
+        if self.state is not EpisodeState.RECORDING or self._recorder is None:
+            return None
+        return self._recorder.last_frame_rgb
 
     @property
     def recording_path(self) -> Path | None:

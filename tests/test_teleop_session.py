@@ -40,7 +40,10 @@ def test_start_stop_save_writes_a_valid_scored_episode(session: TeleopSession) -
     partial = session.start()
     assert session.state is EpisodeState.RECORDING and partial.exists()
     record_ticks(session, 60)
+    shown = session.recorded_frame_rgb
+    assert shown is not None and shown.shape == (240, 320, 3) and shown.std() > 10
     score = session.stop()
+    assert session.recorded_frame_rgb is None
     record_ticks(session, 30)  # the arm may move on in review; nothing more is recorded
     path = session.save(score_override=0.7)
     assert session.state is EpisodeState.IDLE and not partial.exists()
