@@ -22,7 +22,8 @@ from avil_model.train import train
 from tests.model_helpers import tiny_config, write_labeled_recordings
 
 REPO = Path(__file__).resolve().parents[1]
-KILL_AT = "s1-e0001-b000006"  # stage 1, second epoch, after its 6th batch
+KILL_AT = "s1-e0001-b000006"  # stage 1, second epoch, after 6 of its 12 batches
+MID_EPOCH = "-b000006"  # or the next mid-epoch checkpoint, should the poll miss that one
 LOSS_COLUMNS = ("stage", "epoch", "train_loss", "val_loss", "val_centroid_in_box", "val_mask_iou")
 
 
@@ -64,16 +65,20 @@ def test_resume_after_sigkill_reproduces_the_uninterrupted_losses(
         command(recordings, killed.output), env=environment, stderr=subprocess.DEVNULL
     )
     link = killed.output / "checkpoint"
-    while process.poll() is None and not (
-        link.is_symlink() and os.readlink(link).endswith(KILL_AT)
-    ):
+
+    def mid_epoch_from_kill_at() -> bool:
+        name = Path(os.readlink(link)).name if link.is_symlink() else ""
+        return name >= KILL_AT and name.endswith(MID_EPOCH)
+
+    while process.poll() is None and not mid_epoch_from_kill_at():
         time.sleep(0.005)
     process.send_signal(signal.SIGKILL)
     process.wait()
     assert process.returncode == -signal.SIGKILL, "the run ended before it could be killed"
     checkpoint = latest_checkpoint(killed.output)
     assert checkpoint is not None
-    assert read_model(checkpoint)[1]["progress"]["stage"] == 1
+    progress = read_model(checkpoint)[1]["progress"]
+    assert progress["step"] == 6 and not progress["complete"]
     with pytest.raises(CheckpointError, match="finish it with"):
         load_policy(link)
 
