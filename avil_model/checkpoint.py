@@ -26,6 +26,7 @@ from safetensors.torch import load_file, save_file
 
 from avil_model.errors import CheckpointError
 from collector import contract
+from collector.durable_files import fsync_path
 
 FORMAT_NAME = "avil-checkpoint"
 FORMAT_VERSION = 1
@@ -60,16 +61,16 @@ def write_checkpoint(
     (temp / MODEL_SIDECAR).write_text(json.dumps(full_sidecar, indent=2))
     (temp / STATE_SIDECAR).write_text(json.dumps(state))
     for path in temp.iterdir():
-        _fsync(path)
+        fsync_path(path)
     final = folder / name
     shutil.rmtree(final, ignore_errors=True)
     os.rename(temp, final)
-    _fsync(folder)
+    fsync_path(folder)
     link_temp = run_dir / f".{LATEST_LINK}.tmp"
     link_temp.unlink(missing_ok=True)
     link_temp.symlink_to(Path(CHECKPOINTS_DIR) / name)
     os.replace(link_temp, run_dir / LATEST_LINK)
-    _fsync(run_dir)
+    fsync_path(run_dir)
     for old in folder.iterdir():
         if old.name != name:
             shutil.rmtree(old, ignore_errors=True)
@@ -141,11 +142,3 @@ def _read_json(path: Path) -> dict[str, Any]:
         return json.loads(path.read_text())
     except (OSError, json.JSONDecodeError) as error:
         raise CheckpointError(f"{path}: unreadable JSON: {error}") from error
-
-
-def _fsync(path: Path) -> None:
-    descriptor = os.open(path, os.O_RDONLY)
-    try:
-        os.fsync(descriptor)
-    finally:
-        os.close(descriptor)

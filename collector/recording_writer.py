@@ -32,6 +32,7 @@ from mcap_protobuf.schema import register_schema
 from collector import contract, recording_messages
 from collector.bowl_box import BoxPx
 from collector.camera import CameraIntrinsics
+from collector.durable_files import fsync_path
 from collector.food_state import FoodState
 from collector.recording_metadata import (
     EpisodeInfo,
@@ -216,7 +217,7 @@ class EpisodeWriter:
             os.fsync(self._file.fileno())
             self.partial_path.rename(self.final_path)
             self._file.close()
-            fsync_folder(self.config.folder)
+            fsync_path(self.config.folder)
             self._closed = True
         return self.final_path
 
@@ -233,11 +234,3 @@ class EpisodeWriter:
         self._finish(
             contract.END_STATUS_COMPLETED if exc is None else contract.END_STATUS_INTERRUPTED, None
         )
-
-
-def fsync_folder(folder: Path) -> None:
-    descriptor = os.open(folder, os.O_RDONLY)
-    try:
-        os.fsync(descriptor)
-    finally:
-        os.close(descriptor)

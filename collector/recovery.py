@@ -26,9 +26,10 @@ from mcap.stream_reader import StreamReader
 from mcap.writer import Writer as McapWriter
 
 from collector import contract
+from collector.durable_files import fsync_path
 from collector.recording_metadata import parse_metadata, recovery_record
 from collector.recording_types import RecordingError
-from collector.recording_writer import DEFAULT_COMPRESSION, fsync_folder
+from collector.recording_writer import DEFAULT_COMPRESSION
 
 _TRUNCATION_ERRORS = (
     McapError,
@@ -74,7 +75,7 @@ def recover_partial(partial: Path) -> RecoveryResult:
             temp.unlink(missing_ok=True)
             raise
     temp.rename(target)
-    fsync_folder(partial.parent)
+    fsync_path(partial.parent)
     partial.unlink()
     return RecoveryResult(partial, target, frames, None)
 
