@@ -24,18 +24,12 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 
-import numpy as np
 from playwright.sync_api import Page
-from recording_bench_episode import CAMERA_HZ, synthetic_frames
+from recording_bench_episode import write_episode
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # the tests' browser helper
 
 from collector.bowl_box import BoxPx
-from collector.camera import CameraIntrinsics
-from collector.food_state import FoodState
-from collector.recording_types import SpoonTipPose
-from collector.recording_writer import EpisodeWriter, EpisodeWriterConfig
-from collector.scene_config import CameraConfig, SceneConfig
 from labeler.masks import frame_boxes
 from tests.chromium import chromium_context
 
@@ -47,30 +41,6 @@ def moving_box(index: int, frame_count: int) -> BoxPx:
     """A bowl sliding 120 px to the right over the recording."""
     shift = 120 * index / (frame_count - 1)
     return BoxPx(40 + shift, 90, 140 + shift, 170)
-
-
-def write_recording(folder: Path, name: str, frame_count: int, box_at: Callable) -> None:
-    frames = synthetic_frames(WIDTH_PX, HEIGHT_PX)
-    scene = SceneConfig(camera=CameraConfig(width_px=WIDTH_PX, height_px=HEIGHT_PX))
-    config = EpisodeWriterConfig(
-        folder=folder,
-        name=name,
-        operator="expert:benchmark",
-        scene_config=scene.to_dict(),
-        camera=CameraIntrinsics.from_config(scene.camera),
-        camera_hz=CAMERA_HZ,
-    )
-    with EpisodeWriter(config) as writer:
-        for index in range(frame_count):
-            writer.write_frame(
-                index,
-                rgb=frames[index % len(frames)],
-                joint_positions_rad=np.zeros(6),
-                bowl_box=box_at(index),
-                spoon_tip=SpoonTipPose((0.1, 0.4, 0.2), (0.0, 0.0, 0.0, 1.0)),
-                food_state=FoodState(0, 150, 0, 0),
-            )
-        writer.close()
 
 
 @dataclass
@@ -188,7 +158,7 @@ def main() -> None:
         for number, (title, kind, preannotated, workflow) in enumerate(WORKFLOWS):
             folder = Path(temp) / f"workflow{number}"
             folder.mkdir()
-            write_recording(folder, "ep", frames, box_by_kind[kind])
+            write_episode(folder, "ep", WIDTH_PX, HEIGHT_PX, frames, box_by_kind[kind])
             port = 8800 + number
             server = serve(folder, port, *(() if preannotated else ("--no-preannotate",)))
             try:

@@ -8,6 +8,7 @@ quality 90 comes out at the sizes of rendered scene frames (about 16 KiB at 320x
 from __future__ import annotations
 
 import time
+from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
@@ -43,9 +44,15 @@ def synthetic_frames(width_px: int, height_px: int) -> list[np.ndarray]:
 
 
 def write_episode(
-    folder: Path, name: str, width_px: int, height_px: int, frame_count: int
+    folder: Path,
+    name: str,
+    width_px: int,
+    height_px: int,
+    frame_count: int,
+    box_at: Callable[[int], BoxPx] | None = None,
 ) -> float:
-    """Write `frame_count` frames; return the wall time of the writing alone (s)."""
+    """Write `frame_count` frames, the bowl box of frame i `box_at(i)` (default: a fixed
+    box); return the wall time of the writing alone (s)."""
     frames = synthetic_frames(width_px, height_px)
     scene = SceneConfig(camera=CameraConfig(width_px=width_px, height_px=height_px))
     config = EpisodeWriterConfig(
@@ -56,7 +63,7 @@ def write_episode(
         camera=CameraIntrinsics.from_config(scene.camera),
         camera_hz=CAMERA_HZ,
     )
-    box = BoxPx(0.3 * width_px, 0.4 * height_px, 0.6 * width_px, 0.7 * height_px)
+    fixed_box = BoxPx(0.3 * width_px, 0.4 * height_px, 0.6 * width_px, 0.7 * height_px)
     start_s = time.perf_counter()
     with EpisodeWriter(config) as writer:
         for index in range(frame_count):
@@ -64,7 +71,7 @@ def write_episode(
                 index,
                 rgb=frames[index % DISTINCT_FRAMES],
                 joint_positions_rad=np.full(6, 0.01 * index),
-                bowl_box=box,
+                bowl_box=fixed_box if box_at is None else box_at(index),
                 spoon_tip=SpoonTipPose((0.1, 0.4, 0.2), (0.0, 0.0, 0.0, 1.0)),
                 food_state=FoodState(index % 10, 150, 0, 0),
             )
