@@ -105,6 +105,7 @@ KEY_RECOVERED_AT_UTC = "recovered_at_utc"  # ISO 8601
 RECORDING_SUFFIX = ".mcap"
 PARTIAL_SUFFIX = ".partial.mcap"  # an episode still being written, or left by a crash
 RECOVERY_TEMP_SUFFIX = ".recovering.tmp"  # a recovered file not yet complete
+BROKEN_SUFFIX = ".mcap.broken"  # a damaged recording, kept as it was once recovered
 DEFAULT_RECORDINGS_DIR = Path("recordings")
 CHUNK_SIZE_BYTES = 64 * 1024  # a kill -9 loses at most the chunk being filled
 

@@ -1,4 +1,5 @@
-"""Turn `<name>.partial.mcap` files left by a crash into valid `<name>.mcap` recordings.
+"""Turn `<name>.partial.mcap` files left by a crash into valid `<name>.mcap` recordings,
+and damaged `<name>.mcap` files (truncated by a copy or a full disk) into sound ones.
 
 A crashed writer leaves a file without a footer or summary: the official readers refuse it.
 Its data section, though, holds every chunk finished before the crash, each with a CRC. The
@@ -6,7 +7,8 @@ recovery reads the records in order up to the first one that is cut off or fails
 keeps every frame that has all its paired messages, copies the messages and metadata
 records byte for byte into a new file, and adds a `contract.METADATA_RECOVERY` record
 (`recovered=true`). The new file is written as `<name>.recovering.tmp`, synced, renamed to
-`<name>.mcap`, and only then is the partial file removed.
+`<name>.mcap`, and only then is the partial file removed. A damaged finished recording is
+never deleted: it is kept as `<name>.mcap.broken` beside the recovered `<name>.mcap`.
 """
 
 from __future__ import annotations
@@ -28,6 +30,7 @@ from mcap.writer import Writer as McapWriter
 from collector import contract
 from collector.durable_files import fsync_path
 from collector.recording_metadata import parse_metadata, recovery_record
+from collector.recording_reader import open_recording
 from collector.recording_types import RecordingError
 from collector.recording_writer import DEFAULT_COMPRESSION
 
@@ -51,6 +54,21 @@ class RecoveryResult:
     problem: str | None  # why the partial file was left in place; None on success
 
 
+_MCAP_MAGIC = b"\x89MCAP0\r\n"
+
+
+def looks_recoverable(path: Path) -> bool:
+    """Whether `path` may hold frames to recover: a partial file, or an MCAP file (by its
+    magic bytes) that fails to open; junk of another kind never does."""
+    if contract.is_partial(path):
+        return True
+    try:
+        with open(path, "rb") as file:
+            return file.read(len(_MCAP_MAGIC)) == _MCAP_MAGIC
+    except OSError:
+        return False
+
+
 def recover_partial(partial: Path) -> RecoveryResult:
     """Recover one partial file; a file that cannot be recovered raises RecordingError and
     is left untouched."""
@@ -60,24 +78,56 @@ def recover_partial(partial: Path) -> RecoveryResult:
     target = contract.recording_path(partial.parent, name)
     if target.exists():
         raise RecordingError(partial, f"{target.name} exists already; left in place")
-    temp = partial.parent / f"{name}{contract.RECOVERY_TEMP_SUFFIX}"
-    with open(partial, "rb") as source:
+    frames = _recover_into(partial, name)
+    partial.unlink()
+    return RecoveryResult(partial, target, frames, None)
+
+
+def recover_damaged(recording: Path) -> RecoveryResult:
+    """Recover the readable frames of a damaged `<name>.mcap` into a new `<name>.mcap`,
+    keeping the damaged file as `<name>.mcap.broken`; a file that cannot be recovered
+    raises RecordingError and is left untouched."""
+    if contract.is_partial(recording):
+        return recover_partial(recording)
+    try:
+        open_recording(recording).close()
+    except RecordingError:
+        pass
+    else:
+        raise RecordingError(recording, "opens as it is: nothing to recover")
+    name = contract.episode_name(recording)
+    kept = recording.parent / f"{name}{contract.BROKEN_SUFFIX}"
+    if kept.exists():
+        raise RecordingError(recording, f"{kept.name} exists already; left in place")
+    frames = _recover_into(recording, name, keep_as=kept)
+    return RecoveryResult(recording, recording, frames, None)
+
+
+def _recover_into(source_path: Path, name: str, keep_as: Path | None = None) -> int:
+    """Copy the complete frames of `source_path` into `<name>.mcap` beside it, through a
+    synced temporary file; with `keep_as`, first move the source there."""
+    temp = source_path.parent / f"{name}{contract.RECOVERY_TEMP_SUFFIX}"
+    target = contract.recording_path(source_path.parent, name)
+    with open(source_path, "rb") as source:
         try:
             fcntl.flock(source.fileno(), fcntl.LOCK_SH | fcntl.LOCK_NB)
         except BlockingIOError as error:
-            raise RecordingError(partial, "is still being written by a running writer") from error
+            raise RecordingError(
+                source_path, "is still being written by a running writer"
+            ) from error
         try:
             with open(temp, "wb") as output:
-                frames = _copy_complete_frames(source, output, partial)
+                frames = _copy_complete_frames(source, output, source_path)
                 output.flush()
                 os.fsync(output.fileno())
         except BaseException:
             temp.unlink(missing_ok=True)
             raise
-    temp.rename(target)
-    fsync_path(partial.parent)
-    partial.unlink()
-    return RecoveryResult(partial, target, frames, None)
+    if keep_as is not None:
+        source_path.rename(keep_as)
+    os.replace(temp, target)
+    fsync_path(source_path.parent)
+    return frames
 
 
 def recover_folder(folder: Path) -> list[RecoveryResult]:

@@ -15,10 +15,9 @@ import cv2
 from fastapi import FastAPI, HTTPException, Request
 from fastapi.responses import JSONResponse, Response
 
-from collector import contract
 from collector.recording_catalog import list_recordings
 from collector.recording_types import RecordingError
-from collector.recovery import recover_partial
+from collector.recovery import looks_recoverable, recover_damaged
 from labeler.annotation import class_name_problem
 from labeler.api_models import (
     ClassesBody,
@@ -105,7 +104,7 @@ def create_app(config: LabelerConfig) -> FastAPI:
                     "duration_s": entry.duration_s,
                     "score": None if entry.outcome is None else entry.outcome.effective_score,
                     "problem": entry.problem,
-                    "recoverable": contract.is_partial(entry.path),
+                    "recoverable": entry.problem is not None and looks_recoverable(entry.path),
                     "file_version": f"{entry.path.stat().st_mtime_ns}",
                     "progress": asdict(progress),
                 }
@@ -116,7 +115,7 @@ def create_app(config: LabelerConfig) -> FastAPI:
     def recover(body: RecoverBody) -> JSONResponse:
         _name, path = resolve(body.name)
         try:
-            result = recover_partial(path)
+            result = recover_damaged(path)
         except RecordingError as error:
             raise HTTPException(422, error.problem) from error
         recovered = result.recording_path

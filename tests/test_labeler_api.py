@@ -42,11 +42,13 @@ def test_recordings_list_conditions_progress_and_broken_files(folder: Path) -> N
         for index in range(30):
             writer.write_frame(index, rgb=gradient_rgb(index), **ground_truth(index))
         (folder / "cut.partial.mcap").write_bytes(writer.partial_path.read_bytes())
+    whole = write_episode(live, "copied").read_bytes()
+    (folder / "copied.mcap").write_bytes(whole[: len(whole) * 2 // 3])
     with labeler_client(folder) as client:
         client.put(f"{EP}/frames/2", json=save_body([box(1, 1, 20, 20)], 0, verified=True))
         client.post(f"{EP}/preannotate", json={})
         listing = {r["name"]: r for r in client.get("/api/recordings").json()["recordings"]}
-        assert sorted(listing) == ["cut.partial.mcap", "ep.mcap", "junk.mcap"]
+        assert sorted(listing) == ["copied.mcap", "cut.partial.mcap", "ep.mcap", "junk.mcap"]
         ep = listing["ep.mcap"]
         assert (ep["bowl"], ep["food"], ep["position"], ep["frame_count"]) == (
             "PS",
@@ -66,6 +68,14 @@ def test_recordings_list_conditions_progress_and_broken_files(folder: Path) -> N
         assert recovered.json()["name"] == "cut.mcap" and recovered.json()["frames_recovered"] > 0
         listing = {r["name"]: r for r in client.get("/api/recordings").json()["recordings"]}
         assert listing["cut.mcap"]["problem"] is None
+
+        assert listing["copied.mcap"]["problem"] and listing["copied.mcap"]["recoverable"]
+        recovered = client.post("/api/recover", json={"name": "copied.mcap"})
+        assert recovered.status_code == 200, recovered.text
+        assert 0 < recovered.json()["frames_recovered"] < 12
+        listing = {r["name"]: r for r in client.get("/api/recordings").json()["recordings"]}
+        assert listing["copied.mcap"]["problem"] is None
+        assert (folder / "copied.mcap.broken").read_bytes() == whole[: len(whole) * 2 // 3]
         assert client.post("/api/recover", json={"name": "ep.mcap"}).status_code == 422
         assert client.get("/api/recordings/junk.mcap/annotations").status_code == 422
 

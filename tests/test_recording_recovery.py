@@ -13,7 +13,7 @@ from collector.recording_reader import open_recording
 from collector.recording_types import RecordingError
 from collector.recording_verify import verify_recording
 from collector.recording_writer import EpisodeWriter
-from collector.recovery import recover_folder, recover_partial
+from collector.recovery import recover_damaged, recover_folder, recover_partial
 
 
 @pytest.fixture(scope="module")
@@ -103,3 +103,22 @@ def test_a_partial_without_a_complete_frame_is_reported_and_kept(tmp_path):
     assert partial.read_bytes() == header_and_metadata
     assert not contract.recording_path(tmp_path, "empty").exists()
     assert not list(tmp_path.glob(f"*{contract.RECOVERY_TEMP_SUFFIX}"))
+
+
+def test_a_damaged_recording_is_recovered_and_the_damaged_file_kept(tmp_path: Path) -> None:
+    whole = write_episode(tmp_path, "copied", range(60)).read_bytes()
+    damaged = tmp_path / "copied.mcap"
+    damaged.write_bytes(whole[: len(whole) // 2])
+    with pytest.raises(RecordingError):
+        open_recording(damaged)
+
+    result = recover_damaged(damaged)
+
+    assert result.recording_path == damaged
+    assert verify_recording(damaged).ok
+    with open_recording(damaged) as recording:
+        assert 0 < len(recording) == result.frames_recovered < 60
+        assert recording.metadata.recovered
+    assert (tmp_path / "copied.mcap.broken").read_bytes() == whole[: len(whole) // 2]
+    with pytest.raises(RecordingError, match="opens as it is: nothing to recover"):
+        recover_damaged(damaged)
