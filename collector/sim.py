@@ -1,7 +1,10 @@
 """`FeedingSim`: step the scene at a fixed control rate with joint position targets.
 
 One control tick holds the targets for `physics_substeps` physics steps, ramping linearly
-from the previous targets so a 60 Hz target stream drives the servos smoothly.
+from the previous targets so a 60 Hz target stream drives the servos smoothly. The servos
+get a velocity feed-forward, as a UR controller's joint servo does: a position servo
+`kp (ctrl - q) - kv qdot` chasing a target moving at v lags it by (kv / kp) v, so the
+command leads the ramp by that much and the arm follows its targets without lag.
 """
 
 from __future__ import annotations
@@ -28,6 +31,8 @@ class FeedingSim:
         self._target_rad = START_QPOS_RAD.copy()
         self._ticks = 0
         self.bonds = FoodBonds(scene.model, scene.food)
+        gains = self.model.actuator_gainprm[scene.actuator_ids, 0]
+        self._lead_s = -self.model.actuator_biasprm[scene.actuator_ids, 2] / gains  # kv / kp
         self.reset(settle_s=settle_s)
 
     @property
@@ -67,10 +72,10 @@ class FeedingSim:
             raise ValueError(f"joint targets must be 6 finite angles (rad), got {target!r}")
         previous = self._target_rad
         substeps = self.scene.config.physics_substeps
+        lead_rad = self._lead_s * (target - previous) / self.control_period_s
         for substep in range(1, substeps + 1):
-            self.data.ctrl[self.scene.actuator_ids] = previous + (target - previous) * (
-                substep / substeps
-            )
+            ramp = previous + (target - previous) * (substep / substeps)
+            self.data.ctrl[self.scene.actuator_ids] = ramp + lead_rad
             mujoco.mj_step(self.model, self.data)
         self.bonds.tear(self.data)
         self._target_rad = target.copy()
