@@ -6,7 +6,7 @@ joint targets for the next frame, which the servos reach over that frame's contr
 A rollout ends once the spoon, having been down in the bowl (cup below the rim), has been
 lifted `lift_clearance_m` above the rim and held there `hold_s`, or at `timeout_s`. The
 scene's success score of the food state then is the trial's result, never the policy's own
-verdict.
+verdict; a spoon never lifted out and held by the timeout has acquired nothing: score 0.
 """
 
 from __future__ import annotations
@@ -62,7 +62,7 @@ class Policy(Protocol):
 class TrialResult:
     """One scored rollout."""
 
-    score: float
+    score: float  # the scene's success score after lifting; 0 when never lifted and held
     in_spoon: int
     in_bowl: int
     spilled: int
@@ -117,13 +117,14 @@ def run_rollout(
         if camera is not None:
             camera.close()
     state = sim.food_state()
+    lifted = held_frames >= frames_to_hold
     return TrialResult(
-        score=sim.success_score(),
+        score=sim.success_score() if lifted else 0.0,
         in_spoon=state.in_spoon,
         in_bowl=state.in_bowl,
         spilled=state.spilled,
         elsewhere=state.elsewhere,
-        lifted=held_frames >= frames_to_hold,
+        lifted=lifted,
         touched_bowl=touched,
         duration_s=sim.time_s,
     )
