@@ -37,6 +37,13 @@ def parse_config(argv: Sequence[str] | None = None) -> EvaluationConfig:
     parser.add_argument("--no-distractor-test", action="store_true")
     parser.add_argument("--seed", type=int, default=0, help="base seed of the trial scenes")
     parser.add_argument("--timeout-s", type=float, default=RolloutConfig.timeout_s)
+    parser.add_argument(
+        "--save-rollouts",
+        type=int,
+        default=0,
+        metavar="N",
+        help="image strips of the first N trials of each method, in OUTPUT/rollouts/",
+    )
     args = parser.parse_args(argv)
     methods = tuple(args.method or (METHODS if args.checkpoint else ("baseline",)))
     return EvaluationConfig(
@@ -53,6 +60,7 @@ def parse_config(argv: Sequence[str] | None = None) -> EvaluationConfig:
         ),
         rollout=RolloutConfig(timeout_s=args.timeout_s),
         workers=args.workers,
+        rollout_strips=args.save_rollouts,
     )
 
 

@@ -34,6 +34,7 @@ class EvaluationConfig:
     grid: GridSpec = field(default_factory=GridSpec)
     rollout: RolloutConfig = field(default_factory=RolloutConfig)
     workers: int = 2  # worker processes, one trial at a time each
+    rollout_strips: int = 0  # image strips of this many trials per method, in rollouts/
 
 
 def completed_results(output: Path) -> dict[str, dict[str, Any]]:
@@ -51,17 +52,23 @@ def completed_results(output: Path) -> dict[str, dict[str, Any]]:
     return results
 
 
+STRIPS_FOLDER = "rollouts"
+
 _worker_policies: dict[str, Policy] = {}
 _worker_rollout: RolloutConfig | None = None
+_worker_strips: dict[str, Path] = {}  # trial key -> where its image strip goes
 
 
-def _init_worker(checkpoint: str | None, rollout: RolloutConfig) -> None:
+def _init_worker(
+    checkpoint: str | None, rollout: RolloutConfig, strips: dict[str, Path] | None = None
+) -> None:
     """Load the AVIL policy once per worker process (one torch thread each)."""
     import torch
 
     global _worker_rollout
     torch.set_num_threads(1)
     _worker_rollout = rollout
+    _worker_strips.update(strips or {})
     if checkpoint is not None:
         from avil_model.avil_rollout_policy import AvilRolloutPolicy
 
@@ -84,19 +91,34 @@ def run_trial(trial: Trial) -> dict[str, Any]:
         distractors=trial.distractors,
         seed=trial.seed,
     )
-    result: TrialResult = run_rollout(scene, _policy_for(trial.method, rollout), rollout)
+    result: TrialResult = run_rollout(
+        scene, _policy_for(trial.method, rollout), rollout, _worker_strips.get(trial.key)
+    )
     return {"key": trial.key, **trial.to_dict(), **result.to_dict()}
 
 
-def _rows(config: EvaluationConfig, pending: list[Trial]) -> Iterator[dict[str, Any]]:
+def strip_paths(config: EvaluationConfig, trials: list[Trial]) -> dict[str, Path]:
+    """Where the image strips of the first `rollout_strips` trials of each method go."""
+    paths: dict[str, Path] = {}
+    for method in config.grid.methods:
+        of_method = [trial for trial in trials if trial.method == method]
+        for trial in of_method[: config.rollout_strips]:
+            name = trial.key.replace("/", "_")
+            paths[trial.key] = config.output / STRIPS_FOLDER / f"{name}.png"
+    return paths
+
+
+def _rows(
+    config: EvaluationConfig, pending: list[Trial], strips: dict[str, Path]
+) -> Iterator[dict[str, Any]]:
     checkpoint = None if config.checkpoint is None else str(config.checkpoint)
     if config.workers <= 1:
-        _init_worker(checkpoint, config.rollout)
+        _init_worker(checkpoint, config.rollout, strips)
         yield from map(run_trial, pending)
         return
     context = multiprocessing.get_context("spawn")
     with context.Pool(
-        config.workers, initializer=_init_worker, initargs=(checkpoint, config.rollout)
+        config.workers, initializer=_init_worker, initargs=(checkpoint, config.rollout, strips)
     ) as pool:
         yield from pool.imap_unordered(run_trial, pending)
 
@@ -115,7 +137,7 @@ def run_evaluation(config: EvaluationConfig) -> list[dict[str, Any]]:
         open(config.output / RESULTS_FILE, "a") as results_file,
         tqdm(total=len(trials), initial=len(trials) - len(pending), desc="trials") as progress,
     ):
-        for row in _rows(config, pending):
+        for row in _rows(config, pending, strip_paths(config, trials)):
             results_file.write(json.dumps(row) + "\n")
             results_file.flush()
             os.fsync(results_file.fileno())

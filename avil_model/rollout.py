@@ -13,11 +13,13 @@ from __future__ import annotations
 
 from collections import deque
 from dataclasses import asdict, dataclass
+from pathlib import Path
 from typing import Any, Protocol
 
 import mujoco
 import numpy as np
 
+from avil_model.rollout_strip import STRIP_PERIOD_S, write_strip
 from collector.bowl import rim_height_m
 from collector.render import SceneCamera, pose_at
 from collector.scene import build_scene
@@ -80,16 +82,22 @@ def _cup_height_m(sim: FeedingSim) -> float:
 
 
 def run_rollout(
-    scene_config: SceneConfig, policy: Policy, config: RolloutConfig | None = None
+    scene_config: SceneConfig,
+    policy: Policy,
+    config: RolloutConfig | None = None,
+    strip_path: Path | None = None,
 ) -> TrialResult:
-    """Build the scene, run `policy` in closed loop until lifted-and-held or timeout, score."""
+    """Build the scene, run `policy` in closed loop until lifted-and-held or timeout, score;
+    with `strip_path`, also write an image strip of the camera across the trial there."""
     config = config or RolloutConfig()
     scene = build_scene(scene_config)
     sim = FeedingSim(scene)
     ticks_per_frame = round(scene_config.control_rate_hz / config.camera_hz)
     lifted_height_m = rim_height_m(scene.bowl) + config.lift_clearance_m
     history = deque([sim.joint_positions_rad] * config.history_length, config.history_length)
-    camera = SceneCamera(scene) if policy.needs_camera else None
+    camera = SceneCamera(scene) if policy.needs_camera or strip_path else None
+    strip: list[tuple[float, np.ndarray]] = []
+    frames_per_strip_frame = max(1, round(STRIP_PERIOD_S * config.camera_hz))
     snapshot = mujoco.MjData(scene.model)
     policy.start(sim)
     held_frames, touched, entered = 0, False, False
@@ -99,7 +107,10 @@ def run_rollout(
             rgb = None
             if camera is not None:
                 pose_at(scene.model, snapshot, sim.data.qpos)
-                rgb = camera.render_rgb(snapshot)
+                image = camera.render_rgb(snapshot)
+                rgb = image if policy.needs_camera else None
+                if strip_path is not None and frame_index % frames_per_strip_frame == 0:
+                    strip.append((sim.time_s, image))
             target = np.asarray(
                 policy.act(Observation(frame_index, rgb, np.array(history), sim)), dtype=float
             )
@@ -118,8 +129,11 @@ def run_rollout(
             camera.close()
     state = sim.food_state()
     lifted = held_frames >= frames_to_hold
+    score = sim.success_score() if lifted else 0.0
+    if strip_path is not None:
+        write_strip(strip, strip_path, f"{strip_path.stem}: score {score:g}")
     return TrialResult(
-        score=sim.success_score() if lifted else 0.0,
+        score=score,
         in_spoon=state.in_spoon,
         in_bowl=state.in_bowl,
         spilled=state.spilled,

@@ -5,6 +5,8 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
+import cv2
+import numpy as np
 import pytest
 
 import avil_model.evaluation as evaluation
@@ -49,9 +51,14 @@ def test_interrupted_evaluation_resumes_without_redoing_trials(
         trials=2,
         distractor_test=False,
     )
-    config = EvaluationConfig(output=tmp_path, grid=grid, workers=1)
+    config = EvaluationConfig(output=tmp_path, grid=grid, workers=1, rollout_strips=1)
     rows = run_evaluation(config)
     assert [row["trial_index"] for row in rows] == [0, 1]
+    strips = sorted((tmp_path / "rollouts").glob("*.png"))
+    assert [path.name for path in strips] == ["baseline_TG_granular_P1_clear_0.png"]
+    strip = cv2.imread(str(strips[0]))
+    assert strip.shape[0] == 22 + 18 + 240 and strip.shape[1] == 10 * 320
+    assert strip[40:, :320].std() > 10 and not np.array_equal(strip[40:, :320], strip[40:, -320:])
     results = tmp_path / "results.jsonl"
     first_line = results.read_text().splitlines()[0]
     results.write_text(first_line + "\n" + '{"key": "torn')
