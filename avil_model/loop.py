@@ -110,7 +110,7 @@ def run_stage(
             tally.loss_sum += loss_value
             tally.batches += 1
             progress.update()
-            progress.set_postfix(loss=f"{loss_value:.4g}", epoch=epoch + 1)
+            progress.set_postfix(loss=f"{loss_value:.4g}", epoch=epoch + 1, refresh=False)
             done = step + 1
             if (
                 checkpoint_every_steps

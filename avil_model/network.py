@@ -7,6 +7,14 @@
 
 f1 is trained alone against bowl masks (stage 1) and then frozen; the centroid is not
 differentiable, so stage 2 trains f2-f4 on centroids computed once.
+
+As in the paper the head takes the last k joint positions and returns the next m, but it is
+parameterized around the present: f3 sees p_t and the displacements p_t - p_t-j, f4 returns
+displacements p_t+i - p_t, both in units of the demonstrations' per-frame motion s. f3 stays
+a linear map of the k positions; only its coordinates change. At 30 Hz a frame moves a joint
+by 0.002-0.010 rad on average while the joints spread over 0.1-0.8 rad, so a head that
+returns absolute positions (as first built) erred by 0.007 rad per frame on held-out
+episodes: as much as the motion itself, and its rollouts stalled or drifted.
 """
 
 from __future__ import annotations
@@ -57,11 +65,18 @@ def attention_centroid(logits: torch.Tensor, tolerance: float) -> torch.Tensor:
 
 
 class ActionHead(nn.Module):
-    """f2, f3 and f4: centroid and joint history to the next m joint vectors."""
+    """f2, f3 and f4: centroid and joint history to the next m joint vectors.
 
-    def __init__(self, network: NetworkConfig) -> None:
+    `step_scale` (6,) is one frame's displacement std in normalized joint units
+    (`JointNormalization.step_scale`), fitted on the training data and kept in the
+    checkpoint's sidecar."""
+
+    def __init__(self, network: NetworkConfig, step_scale: torch.Tensor) -> None:
         super().__init__()
         self.future_steps = network.future_steps
+        self.register_buffer("step_scale", step_scale.float().reshape(JOINT_COUNT), False)
+        steps_ahead = torch.arange(1, network.future_steps + 1, dtype=torch.float32)
+        self.register_buffer("steps_ahead", steps_ahead[:, None], False)
         self.visual_embedding = nn.Linear(2, network.embed_dim)
         self.proprioception_embedding = nn.Linear(
             network.history_steps * JOINT_COUNT, network.embed_dim
@@ -76,21 +91,23 @@ class ActionHead(nn.Module):
 
     def forward(self, centroid: torch.Tensor, joint_history: torch.Tensor) -> torch.Tensor:
         """(batch, m, 6) normalized joints from centroids (batch, 2) and normalized joint
-        histories (batch, k, 6)."""
+        histories (batch, k, 6), oldest first."""
+        present = joint_history[:, -1]
         visual = self.visual_embedding(centroid)
         proprioception = self.proprioception_embedding(joint_history.flatten(1))
-        actions = self.control(torch.cat([visual, proprioception], dim=1))
-        return actions.view(-1, self.future_steps, JOINT_COUNT)
+        displacement = self.control(torch.cat([visual, proprioception], dim=1))
+        displacement = displacement.view(-1, self.future_steps, JOINT_COUNT)
+        return present[:, None] + displacement * self.steps_ahead * self.step_scale
 
 
 class AvilNetwork(nn.Module):
-    """f1 followed by f2-f4."""
+    """f1 followed by f2-f4; `step_scale` as `ActionHead`'s."""
 
-    def __init__(self, network: NetworkConfig) -> None:
+    def __init__(self, network: NetworkConfig, step_scale: torch.Tensor) -> None:
         super().__init__()
         self.config = network
         self.attention = SpatialAttention(network)
-        self.head = ActionHead(network)
+        self.head = ActionHead(network, step_scale)
 
     def forward(self, images: torch.Tensor, joint_history: torch.Tensor) -> torch.Tensor:
         centroid = attention_centroid(self.attention(images), self.config.argmax_tolerance)

@@ -30,6 +30,7 @@ def parse_config(argv: Sequence[str] | None = None) -> PipelineConfig:
     parser.add_argument("--trials", type=int, default=GridSpec.trials)
     parser.add_argument("--workers", type=int, default=defaults.workers)
     parser.add_argument("--device", default=train_defaults.device)
+    parser.add_argument("--threads", type=int, help="torch CPU threads for training")
     parser.add_argument("--seed", type=int, default=defaults.seed)
     args = parser.parse_args(argv)
     epochs = args.epochs or train_defaults.stage1_epochs
@@ -38,7 +39,11 @@ def parse_config(argv: Sequence[str] | None = None) -> PipelineConfig:
         episodes=args.episodes,
         labeled_frames=args.labeled_frames,
         train=TrainConfig(
-            recordings=Path(), stage1_epochs=epochs, stage2_epochs=epochs, device=args.device
+            recordings=Path(),
+            stage1_epochs=epochs,
+            stage2_epochs=epochs,
+            device=args.device,
+            threads=args.threads,
         ),
         grid=GridSpec(trials=args.trials),
         workers=args.workers,

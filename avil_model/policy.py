@@ -88,9 +88,12 @@ def load_policy(checkpoint_dir: Path, device: str = "cpu") -> Policy:
             f"{progress['epoch']}; finish it with `avil-train ... --resume` before evaluating"
         )
     try:
-        network = AvilNetwork(NetworkConfig.from_dict(sidecar["network"]))
-        network.load_state_dict(weights)
         normalization = JointNormalization.from_dict(sidecar["normalization"])
+        network = AvilNetwork(
+            NetworkConfig.from_dict(sidecar["network"]),
+            torch.from_numpy(normalization.step_scale),
+        )
+        network.load_state_dict(weights)
     except (KeyError, TypeError, ValueError, RuntimeError) as error:
         raise CheckpointError(
             f"{checkpoint_dir}: weights and sidecar do not describe one AVIL network "

@@ -2,7 +2,10 @@
 
 A stage-2 sample at frame t of an episode is (image t, joints t-k+1..t, joints t+1..t+m);
 at an episode's start the history repeats the first joint vector, and frames without m
-future steps are no targets. A stage-1 sample is a labeled frame and its mask.
+future steps are no targets. Frames before the arm first moves are no samples either: a
+recording that starts still (the expert's settle, a teleoperator reaching for the mouse)
+would teach the policy that the start pose is a place to wait, and a policy that waits
+there never leaves. A stage-1 sample is a labeled frame and its mask.
 """
 
 from __future__ import annotations
@@ -17,18 +20,34 @@ from avil_model.episodes import Episode
 from avil_model.errors import TrainingInputError
 
 MIN_JOINT_STD_RAD = 1e-3  # a joint that never moves is scaled as if it moved this much
+MIN_STEP_STD_RAD = 1e-4  # the same floor for one frame's displacement
+STILL_STEP_RAD = 1e-4  # a frame-to-frame change below this on every joint is standing still
 
 
 @dataclass(frozen=True)
 class JointNormalization:
-    """Per-joint mean and standard deviation of the training split, in rad."""
+    """Per-joint mean and standard deviation of the training split's joint positions, and
+    the standard deviation of one frame's displacement p_t+1 - p_t, in rad."""
 
     mean_rad: np.ndarray  # (6,)
     std_rad: np.ndarray  # (6,)
+    step_std_rad: np.ndarray  # (6,)
 
     @classmethod
-    def fit(cls, joints_rad: np.ndarray) -> JointNormalization:
-        return cls(joints_rad.mean(axis=0), np.maximum(joints_rad.std(axis=0), MIN_JOINT_STD_RAD))
+    def fit(cls, episodes_joints_rad: list[np.ndarray]) -> JointNormalization:
+        """From the (frames, 6) joint positions of each training episode."""
+        joints_rad = np.concatenate(episodes_joints_rad)
+        steps_rad = np.concatenate([np.diff(joints, axis=0) for joints in episodes_joints_rad])
+        return cls(
+            joints_rad.mean(axis=0),
+            np.maximum(joints_rad.std(axis=0), MIN_JOINT_STD_RAD),
+            np.maximum(steps_rad.std(axis=0), MIN_STEP_STD_RAD),
+        )
+
+    @property
+    def step_scale(self) -> np.ndarray:
+        """(6,) one frame's displacement std in normalized units: the action head's scale."""
+        return self.step_std_rad / self.std_rad
 
     def normalize(self, joints_rad: np.ndarray) -> np.ndarray:
         return (joints_rad - self.mean_rad) / self.std_rad
@@ -40,11 +59,19 @@ class JointNormalization:
         return joints * std_rad + mean_rad
 
     def to_dict(self) -> dict[str, list[float]]:
-        return {"mean_rad": self.mean_rad.tolist(), "std_rad": self.std_rad.tolist()}
+        return {
+            "mean_rad": self.mean_rad.tolist(),
+            "std_rad": self.std_rad.tolist(),
+            "step_std_rad": self.step_std_rad.tolist(),
+        }
 
     @classmethod
     def from_dict(cls, values: dict[str, list[float]]) -> JointNormalization:
-        return cls(np.asarray(values["mean_rad"]), np.asarray(values["std_rad"]))
+        return cls(
+            np.asarray(values["mean_rad"]),
+            np.asarray(values["std_rad"]),
+            np.asarray(values["step_std_rad"]),
+        )
 
 
 @dataclass(frozen=True)
@@ -80,6 +107,13 @@ def split_episodes(
     )
 
 
+def first_motion_frame(joints_rad: np.ndarray) -> int:
+    """The last frame before the arm first moves (0 when it moves at once); the frame count
+    when it never moves."""
+    moving = np.abs(np.diff(joints_rad, axis=0)).max(axis=1, initial=0.0) >= STILL_STEP_RAD
+    return int(np.argmax(moving)) if moving.any() else len(joints_rad)
+
+
 def build_split(
     episodes: list[Episode], network: NetworkConfig, normalization: JointNormalization
 ) -> SplitSamples:
@@ -89,7 +123,7 @@ def build_split(
     offset = 0
     for episode in episodes:
         frame_count = len(episode)
-        for t in range(frame_count - m):
+        for t in range(first_motion_frame(episode.joints_rad), frame_count - m):
             sample_frames.append(offset + t)
             history.append([offset + max(0, t - k + 1 + i) for i in range(k)])
             actions.append([offset + t + 1 + i for i in range(m)])

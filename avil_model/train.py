@@ -16,7 +16,6 @@ from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import Any
 
-import numpy as np
 import torch
 from torch.nn.parallel import DistributedDataParallel
 
@@ -78,7 +77,7 @@ class _Run:
         _require_labels(config.recordings, episodes, train_episodes)
         self.resume_from = prepare_run_dir(config, write=processes.is_main)
         self.normalization = JointNormalization.fit(
-            np.concatenate([episode.joints_rad for episode in train_episodes])
+            [episode.joints_rad for episode in train_episodes]
         )
         self.train = build_split(train_episodes, config.network, self.normalization)
         self._trained_conditions = conditions_of(
@@ -86,7 +85,9 @@ class _Run:
         )
         self.validation = build_split(validation_episodes, config.network, self.normalization)
         torch.manual_seed(config.seed)
-        self.model = AvilNetwork(config.network).to(self.device, memory_format=torch.channels_last)
+        self.model = AvilNetwork(
+            config.network, torch.from_numpy(self.normalization.step_scale)
+        ).to(self.device, memory_format=torch.channels_last)
         self.rows: list[dict[str, Any]] = []
         self.checkpoint: Path | None = self.resume_from
 

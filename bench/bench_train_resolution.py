@@ -31,8 +31,9 @@ SETTINGS = (
 
 
 def stage1_samples_per_s(network: NetworkConfig, batches: int) -> float:
-    train, validation, _ = paper_splits(network, train_frames=8 * (batches + 5))
-    model = AvilNetwork(network).to(memory_format=torch.channels_last)
+    train, validation, normalization = paper_splits(network, train_frames=8 * (batches + 5))
+    model = AvilNetwork(network, torch.from_numpy(normalization.step_scale))
+    model = model.to(memory_format=torch.channels_last)
     config = TrainConfig(recordings=Path(), network=network)
     stage = attention_stage(
         model.attention, model.attention, train, validation, config, torch.device("cpu")

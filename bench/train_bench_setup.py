@@ -72,7 +72,7 @@ def paper_splits(
         for seed, start in enumerate(range(0, train_frames, per_episode))
     ]
     validation_episodes = [synthetic_episode(network, train_frames // 5, 999)]
-    normalization = JointNormalization.fit(np.concatenate([e.joints_rad for e in train_episodes]))
+    normalization = JointNormalization.fit([e.joints_rad for e in train_episodes])
     return (
         build_split(train_episodes, network, normalization),
         build_split(validation_episodes, network, normalization),
@@ -103,7 +103,8 @@ def time_stages(
     config = TrainConfig(recordings=Path(), network=network, bf16=bf16, device="cpu")
     processes = Processes(0, 1, 1, torch.device("cpu"))
     torch.manual_seed(0)
-    model = AvilNetwork(network).to(memory_format=torch.channels_last)
+    model = AvilNetwork(network, torch.from_numpy(normalization.step_scale))
+    model = model.to(memory_format=torch.channels_last)
     stage1 = attention_stage(
         model.attention, model.attention, train, validation, config, processes.device
     )
@@ -135,7 +136,7 @@ def _time_epoch(
 
 def stage1_flops_per_sample(network: NetworkConfig, batch: int = 8) -> float:
     """Forward + backward FLOPs of f1 per training sample, counted by torch."""
-    model = AvilNetwork(network).to(memory_format=torch.channels_last)
+    model = AvilNetwork(network, torch.ones(6)).to(memory_format=torch.channels_last)
     images = images_to_input(
         torch.randint(0, 256, (batch, 3, network.image_height_px, network.image_width_px),
                       dtype=torch.uint8),

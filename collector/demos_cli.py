@@ -35,7 +35,9 @@ def main(argv: Sequence[str] | None = None) -> int:
             distractors=arguments.distractors,
             seed=arguments.seed,
             jitter_m=arguments.jitter_m,
-            expert=ExpertConfig(still_s=arguments.still_s, hold_s=arguments.hold_s),
+            expert=ExpertConfig(
+                still_s=arguments.still_s, hold_s=arguments.hold_s, push_rad=arguments.push_rad
+            ),
         )
         with handle_stop_signals():
             summary = make_demos(config, progress=not arguments.quiet)
@@ -98,6 +100,12 @@ def _parser() -> argparse.ArgumentParser:
     )
     parser.add_argument(
         "--hold-s", type=float, default=defaults.expert.hold_s, help="hold before scoring (s)"
+    )
+    parser.add_argument(
+        "--push-rad",
+        type=float,
+        default=defaults.expert.push_rad,
+        help="std of the white pushes on the servos the expert corrects (rad); 0: none",
     )
     parser.add_argument("--quiet", action="store_true", help="no progress bar")
     return parser

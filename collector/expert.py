@@ -58,13 +58,17 @@ class ExpertConfig:
 
     still_s: float = 0.5  # the arm waits at the start pose, recorded, before moving
     hold_s: float = 2.0  # spoon held still above the bowl before the score is taken
+    # Std of white pushes on the servos per control tick, rad: the expert corrects them, so
+    # the demos show how to get back on the path (DART: Laskey et al. 2017). A policy
+    # trained on unpushed demos drifts off the path and never comes back.
+    push_rad: float = 0.04
     ranges: ScoopRanges = dataclasses.field(default_factory=ScoopRanges)
     camera_hz: float = 30.0  # must divide the scene's control rate
     operator: str = EXPERT_OPERATOR
 
     def __post_init__(self) -> None:
-        if self.still_s < 0 or self.hold_s < 0:
-            raise ValueError("still_s and hold_s must be >= 0")
+        if self.still_s < 0 or self.hold_s < 0 or self.push_rad < 0:
+            raise ValueError("still_s, hold_s and push_rad must be >= 0")
 
 
 @dataclass(frozen=True)
@@ -105,7 +109,10 @@ def record_expert_episode(
     MJCF). On any error the partial file is deleted."""
     config = config or ExpertConfig()
     ik = ik or SpoonIK(scene_config.robot_mjcf)
-    params = sample_scoop_params(scene_config.seed, config.ranges, config.hold_s)
+    params = dataclasses.replace(
+        sample_scoop_params(scene_config.seed, config.ranges, config.hold_s),
+        push_rad=config.push_rad,
+    )
     sim = FeedingSim(build_scene(scene_config))
     recorder = EpisodeRecorder(
         sim,

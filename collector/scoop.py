@@ -43,6 +43,7 @@ class ScoopParams:
     hold_s: float = 2.0
     tremor_amplitude_m: float = 0.0  # smooth hand noise on the cup position, per axis; 0: none
     tremor_seed: int = 0  # frequencies and phases of that noise
+    push_rad: float = 0.0  # std of white pushes on the joint servos per tick; 0: none
 
 
 @dataclass(frozen=True)
@@ -187,6 +188,7 @@ def run_scoop(
     start = Waypoint(0.0, start_pos, params.entry_pitch_rad)
     d = drag_direction(scene, params)
     tremor = HandTremor(params.tremor_amplitude_m, params.tremor_seed)
+    pushes = np.random.default_rng([params.tremor_seed, 1])
     q_target = sim.joint_targets_rad
     dt_s = sim.control_period_s
     for tick in range(int(np.ceil(waypoints[-1].time_s / dt_s))):
@@ -194,6 +196,7 @@ def run_scoop(
         pos, pitch = cup_pose_at(waypoints, start, time_s)
         pos = pos + tremor.offset_m(time_s)
         q_target = ik.solve(q_target, pos, cup_rotation(d, pitch), dt_s)
-        sim.step(q_target)
+        push_rad = pushes.normal(0.0, params.push_rad, 6) if params.push_rad > 0 else None
+        sim.step(q_target, push_rad)
         if on_tick is not None:
             on_tick(sim)

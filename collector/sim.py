@@ -65,14 +65,18 @@ class FeedingSim:
         self.data.time = 0.0
         self._ticks = 0
 
-    def step(self, target_rad: np.ndarray) -> None:
-        """Advance one control tick towards the joint position targets (JOINT_NAMES order)."""
+    def step(self, target_rad: np.ndarray, disturbance_rad: np.ndarray | None = None) -> None:
+        """Advance one control tick towards the joint position targets (JOINT_NAMES order).
+        `disturbance_rad` (6,) is added to the servo commands for this tick only, past the
+        feed-forward: a push the servos then correct, not a target they follow."""
         target = np.asarray(target_rad, dtype=float)
         if target.shape != (len(self.scene.actuator_ids),) or not np.all(np.isfinite(target)):
             raise ValueError(f"joint targets must be 6 finite angles (rad), got {target!r}")
         previous = self._target_rad
         substeps = self.scene.config.physics_substeps
         lead_rad = self._lead_s * (target - previous) / self.control_period_s
+        if disturbance_rad is not None:
+            lead_rad = lead_rad + disturbance_rad
         for substep in range(1, substeps + 1):
             ramp = previous + (target - previous) * (substep / substeps)
             self.data.ctrl[self.scene.actuator_ids] = ramp + lead_rad

@@ -155,3 +155,20 @@ def test_cli_names_the_valid_conditions_for_an_unknown_one(tmp_path, capsys, arg
     error = capsys.readouterr().err
     assert expected in error and len(error.strip().splitlines()) == 1
     assert not folder.exists()
+
+
+def test_pushes_knock_the_arm_off_its_path_and_the_expert_brings_it_back(tmp_path):
+    """DART-style pushes: seeded, so the same episode twice is the same; the recorded arm
+    leaves the unpushed path by about the push's effect and does not drift away from it."""
+
+    def joints(push_rad: float, name: str) -> np.ndarray:
+        config = dataclasses.replace(SHORT, push_rad=push_rad)
+        episode = record_expert_episode(SceneConfig(seed=4), tmp_path, name, config)
+        with open_recording(episode.path) as recording:
+            return np.array([recording.joints(i) for i in range(len(recording))])
+
+    clean, pushed, again = joints(0.0, "clean"), joints(0.04, "pushed"), joints(0.04, "again")
+    np.testing.assert_array_equal(pushed, again)
+    deviation_rad = np.abs(pushed - clean).max(axis=1)
+    assert deviation_rad.mean() > 0.003
+    assert deviation_rad[-30:].max() < 0.05

@@ -10,9 +10,15 @@ import numpy as np
 import pytest
 import torch
 
-from avil_model.config import ConditionFilter
-from avil_model.episodes import labeler_source, load_episodes
-from avil_model.samples import JointNormalization, build_split, split_episodes
+from avil_model.config import ConditionFilter, NetworkConfig
+from avil_model.episodes import Episode, labeler_source, load_episodes
+from avil_model.samples import (
+    MIN_STEP_STD_RAD,
+    JointNormalization,
+    build_split,
+    first_motion_frame,
+    split_episodes,
+)
 from collector.recording_reader import open_recording
 from collector.scene_config import SceneConfig
 from labeler.preannotate import preannotate_from_ground_truth, verify_frames
@@ -53,7 +59,7 @@ def test_history_pads_episode_starts_and_actions_stop_before_the_end(recordings:
     episodes = load_episodes(
         recordings, TINY_NETWORK, ConditionFilter(bowls=("TG",)), labeler_source(False)
     )
-    normalization = JointNormalization.fit(np.concatenate([e.joints_rad for e in episodes]))
+    normalization = JointNormalization.fit([e.joints_rad for e in episodes])
     split = build_split(episodes[:2], TINY_NETWORK, normalization)
     per_episode = FRAMES - TINY_NETWORK.future_steps
     assert len(split.sample_frames) == 2 * per_episode
@@ -77,7 +83,7 @@ def test_split_is_by_episode_and_normalization_uses_the_training_split(recording
     train, validation = split_episodes(episodes, 0.34, seed=3)
     assert len(train) + len(validation) == 6 and len(validation) == 2
     assert not {e.path for e in train} & {e.path for e in validation}
-    normalization = JointNormalization.fit(np.concatenate([e.joints_rad for e in train]))
+    normalization = JointNormalization.fit([e.joints_rad for e in train])
     np.testing.assert_allclose(
         normalization.mean_rad, np.concatenate([e.joints_rad for e in train]).mean(axis=0)
     )
@@ -108,3 +114,38 @@ def test_verified_only_skips_pre_annotations_that_nobody_verified(tmp_path: Path
     everything = load_episodes(folder, TINY_NETWORK, ConditionFilter(), labeler_source(False))
     assert sorted(verified[0].masks) == [2, 3]
     assert len(everything[0].masks) == FRAMES
+
+
+def test_a_still_start_gives_no_samples_but_its_last_frame() -> None:
+    still = np.zeros((5, 6))
+    moving = np.linspace(0.0, 0.1, 6)[:, None] * np.ones(6)
+    joints_rad = np.concatenate([still, moving])
+    assert first_motion_frame(joints_rad) == 5
+    assert first_motion_frame(moving) == 0
+    assert first_motion_frame(still) == len(still)
+    frames = len(joints_rad)
+    episode = Episode(
+        path=Path("still.mcap"),
+        scene_config={},
+        images=torch.zeros((frames, 3, 8, 8), dtype=torch.uint8),
+        joints_rad=joints_rad,
+        masks={},
+        boxes_norm={},
+    )
+    network = NetworkConfig(image_width_px=8, image_height_px=8)
+    split = build_split([episode], network, JointNormalization.fit([joints_rad]))
+    m = network.future_steps
+    assert split.sample_frames.tolist() == list(range(5, frames - m))
+    assert split.history_frames[0].tolist() == [2, 3, 4, 5]
+
+
+def test_normalization_keeps_the_per_frame_motion_for_the_action_head() -> None:
+    slow = np.linspace(0.0, 1.0, 101)[:, None] * np.arange(1, 7)
+    normalization = JointNormalization.fit([slow, slow + 5.0])
+    np.testing.assert_allclose(normalization.step_std_rad, MIN_STEP_STD_RAD)
+    fast_then_still = np.concatenate([np.linspace(0.0, 1.0, 11), np.ones(10)])[:, None]
+    normalization = JointNormalization.fit([np.repeat(fast_then_still, 6, axis=1)])
+    steps = np.diff(fast_then_still[:, 0])
+    np.testing.assert_allclose(normalization.step_std_rad, steps.std())
+    restored = JointNormalization.from_dict(normalization.to_dict())
+    np.testing.assert_allclose(restored.step_scale, normalization.step_scale)

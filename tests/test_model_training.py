@@ -13,7 +13,7 @@ import pytest
 from safetensors.torch import load_file
 
 from avil_model import cli
-from avil_model.checkpoint import read_model
+from avil_model.checkpoint import FORMAT_VERSION, read_model
 from avil_model.policy import load_policy
 from collector.recording_reader import open_recording
 from tests.model_helpers import write_labeled_recordings
@@ -88,7 +88,7 @@ def test_run_folder_holds_config_checkpoint_and_pictures(run: tuple[Path, Path])
     ]  # fmt: skip
     assert len(list((output / "checkpoints").iterdir())) == 1
     sidecar = json.loads((checkpoint / "model.json").read_text())
-    assert sidecar["format_version"] == 1 and sidecar["progress"]["complete"]
+    assert sidecar["format_version"] == FORMAT_VERSION and sidecar["progress"]["complete"]
     assert sidecar["resolution"] == {"width_px": 32, "height_px": 24}
     assert len(sidecar["normalization"]["mean_rad"]) == 6
     weights = load_file(checkpoint / "model.safetensors")
