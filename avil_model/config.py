@@ -30,7 +30,12 @@ class NetworkConfig:
     image_height_px: int = 72
     conv_widths: tuple[int, int, int, int] = (16, 16, 16, 16)  # f1's four 3x3 convolutions
     attention_kernel_px: int = 7  # the conv after max+avg pooling (CBAM's size)
-    argmax_tolerance: float = 0.01  # map values within this of the max count as argmax
+    # Map values within this of the max count as argmax; their mean is the centroid. At
+    # 0.01 the set was a few pixels beside the bowl's centre: 0.052 from it on the glass
+    # bowl, 0.044-0.061 on the plastic ones (normalized image coordinates); at 0.3 (the
+    # map peaks near 0.75) it is the predicted bowl: 0.004 on glass, 0.016-0.057 on
+    # plastic (bench/bench_attention_centroid.py).
+    argmax_tolerance: float = 0.3
     history_steps: int = 4  # k: joint vectors in the state
     future_steps: int = 2  # m: joint vectors predicted
     embed_dim: int = 64  # f2 and f3 output size

@@ -42,7 +42,7 @@ class Policy:
         """(m, 6) next joint positions in rad, contract.JOINT_NAMES order, from an RGB image
         (H, W, 3) uint8 of any size (resized like the training frames) and the last joint
         vectors (n, 6), oldest first; fewer than k are padded by repeating the first."""
-        images = self._image(rgb)
+        images = self.image_input(rgb)
         history = self._history(joint_history_rad)
         with torch.inference_mode():
             predicted = self.network(images, history)
@@ -51,13 +51,14 @@ class Policy:
     def attention(self, rgb: np.ndarray) -> AttentionOutput:
         """f1's attention map and centroid for one image."""
         with torch.inference_mode():
-            logits = self.network.attention(self._image(rgb))
+            logits = self.network.attention(self.image_input(rgb))
             centroid = attention_centroid(logits, self.config.argmax_tolerance)
         return AttentionOutput(
             torch.sigmoid(logits)[0, 0].cpu().numpy(), centroid[0].double().cpu().numpy()
         )
 
-    def _image(self, rgb: np.ndarray) -> torch.Tensor:
+    def image_input(self, rgb: np.ndarray) -> torch.Tensor:
+        """f1's input (1, 3, H, W) for an RGB image (H, W, 3) uint8 of any size."""
         if rgb.dtype != np.uint8 or rgb.ndim != 3 or rgb.shape[2] != 3:
             raise ValueError(f"expected an (H, W, 3) uint8 RGB image, got {rgb.dtype} {rgb.shape}")
         size_px = (self.config.image_width_px, self.config.image_height_px)
