@@ -62,8 +62,12 @@ def labeler_server(folder: Path, *options: str) -> Iterator[tuple[subprocess.Pop
         process.wait(timeout=10)
 
 
+SERVER_START_TIMEOUT_S = 60.0  # imports alone took over 10 s on a loaded 2-core machine
+
+
 def _wait_until_serving(base_url: str, process: subprocess.Popen) -> None:
-    for _attempt in range(200):
+    deadline_s = time.monotonic() + SERVER_START_TIMEOUT_S
+    while time.monotonic() < deadline_s:
         if process.poll() is not None:
             raise RuntimeError(f"avil-label exited with {process.returncode}")
         try:
@@ -71,4 +75,4 @@ def _wait_until_serving(base_url: str, process: subprocess.Popen) -> None:
                 return
         except OSError:
             time.sleep(0.05)
-    raise RuntimeError("avil-label did not start serving")
+    raise RuntimeError(f"avil-label did not start serving in {SERVER_START_TIMEOUT_S:g} s")
