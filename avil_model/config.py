@@ -31,10 +31,10 @@ class NetworkConfig:
     conv_widths: tuple[int, int, int, int] = (16, 16, 16, 16)  # f1's four 3x3 convolutions
     attention_kernel_px: int = 7  # the conv after max+avg pooling (CBAM's size)
     # Map values within this of the max count as argmax; their mean is the centroid. At
-    # 0.01 the set was a few pixels beside the bowl's centre: 0.052 from it on the glass
-    # bowl, 0.044-0.061 on the plastic ones (normalized image coordinates); at 0.3 (the
-    # map peaks near 0.75) it is the predicted bowl: 0.004 on glass, 0.016-0.057 on
-    # plastic (bench/bench_attention_centroid.py).
+    # 0.01 the set was a few pixels beside the bowl's centre: 0.045 from it on the glass
+    # bowl, 0.042-0.062 on the plastic ones (normalized image coordinates); at 0.3 (the
+    # map peaks near 0.8) it is the predicted bowl: 0.005 on glass, 0.015-0.060 on
+    # plastic (bench/bench_attention_centroid.py, the pipeline's checkpoint).
     argmax_tolerance: float = 0.3
     history_steps: int = 4  # k: joint vectors in the state
     future_steps: int = 2  # m: joint vectors predicted

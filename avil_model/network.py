@@ -8,13 +8,12 @@
 f1 is trained alone against bowl masks (stage 1) and then frozen; the centroid is not
 differentiable, so stage 2 trains f2-f4 on centroids computed once.
 
-As in the paper the head takes the last k joint positions and returns the next m, but it is
-parameterized around the present: f3 sees p_t and the displacements p_t - p_t-j, f4 returns
-displacements p_t+i - p_t, both in units of the demonstrations' per-frame motion s. f3 stays
-a linear map of the k positions; only its coordinates change. At 30 Hz a frame moves a joint
-by 0.002-0.010 rad on average while the joints spread over 0.1-0.8 rad, so a head that
-returns absolute positions (as first built) erred by 0.007 rad per frame on held-out
-episodes: as much as the motion itself, and its rollouts stalled or drifted.
+As in the paper the head takes the last k joint positions and returns the next m, but f4's
+output is parameterized around the present: it returns displacements p_t+i - p_t in units of
+the demonstrations' per-frame motion s, and the head adds them to p_t. At 30 Hz a frame
+moves a joint by 0.002-0.010 rad on average while the joints spread over 0.1-0.8 rad, so a
+head that returns absolute positions (as first built) erred by 0.007 rad per frame on
+held-out episodes: as much as the motion itself, and its rollouts stalled or drifted.
 """
 
 from __future__ import annotations

@@ -196,7 +196,7 @@ def run_scoop(
         pos, pitch = cup_pose_at(waypoints, start, time_s)
         pos = pos + tremor.offset_m(time_s)
         q_target = ik.solve(q_target, pos, cup_rotation(d, pitch), dt_s)
-        push_rad = pushes.normal(0.0, params.push_rad, 6) if params.push_rad > 0 else None
-        sim.step(q_target, push_rad)
+        push = pushes.normal(0.0, params.push_rad, 6) if params.push_rad > 0 else None
+        sim.step(q_target, push)
         if on_tick is not None:
             on_tick(sim)
