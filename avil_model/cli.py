@@ -60,6 +60,11 @@ def parse_config(argv: Sequence[str] | None = None) -> TrainConfig:
     for name in ("bowl", "food", "position"):
         parser.add_argument(f"--{name}", action="append", default=[], help=f"train on this {name}")
     parser.add_argument("--verified-only", action="store_true", help="only verified labels")
+    parser.add_argument(
+        "--no-colour-jitter",
+        action="store_true",
+        help="train f1 on the frames' own colours (default: random channel order and tint)",
+    )
     parser.add_argument("--validation-fraction", type=float, default=defaults.validation_fraction)
     parser.add_argument("--seed", type=int, default=defaults.seed)
     parser.add_argument("--checkpoint-every-steps", type=int, default=0)
@@ -85,6 +90,7 @@ def parse_config(argv: Sequence[str] | None = None) -> TrainConfig:
             stage2_lr=args.stage2_lr,
             validation_fraction=args.validation_fraction,
             verified_only=args.verified_only,
+            colour_jitter=not args.no_colour_jitter,
             seed=args.seed,
             device=args.device,
             bf16=args.bf16,

@@ -30,11 +30,12 @@ class NetworkConfig:
     image_height_px: int = 72
     conv_widths: tuple[int, int, int, int] = (16, 16, 16, 16)  # f1's four 3x3 convolutions
     attention_kernel_px: int = 7  # the conv after max+avg pooling (CBAM's size)
-    # Map values within this of the max count as argmax; their mean is the centroid. At
-    # 0.01 the set was a few pixels beside the bowl's centre: 0.045 from it on the glass
-    # bowl, 0.042-0.062 on the plastic ones (normalized image coordinates); at 0.3 (the
-    # map peaks near 0.8) it is the predicted bowl: 0.005 on glass, 0.015-0.060 on
-    # plastic (bench/bench_attention_centroid.py, the pipeline's checkpoint).
+    # Map values within this of the max, and joined to it, count as argmax; their mean is
+    # the centroid. At 0.01 the set was a few pixels beside the bowl's centre: 0.045 from
+    # it on the glass bowl, 0.042-0.062 on the plastic ones (normalized image
+    # coordinates); at 0.3 (the map peaks near 0.8) it is the predicted bowl: 0.005 on
+    # glass, 0.015-0.060 on plastic (bench/bench_attention_centroid.py, the pipeline's
+    # checkpoint before colour jitter).
     argmax_tolerance: float = 0.3
     history_steps: int = 4  # k: joint vectors in the state
     future_steps: int = 2  # m: joint vectors predicted
@@ -94,6 +95,7 @@ class TrainConfig:
     stage2_lr: float = 1e-4
     validation_fraction: float = 0.2  # of the episodes, never of the frames
     verified_only: bool = False  # train stage 1 on verified labels only
+    colour_jitter: bool = True  # stage 1 sees each image in a random channel order and tint
     seed: int = 0
     device: str = "auto"  # "auto" (cuda if present), "cpu", "cuda", "cuda:1"
     bf16: bool = False  # bfloat16 autocast for f1 (CPU with AVX-512 bf16, or GPU)

@@ -1,6 +1,6 @@
 """The AVIL network: f1 spatial attention, f2 and f3 embeddings, f4 control MLP.
 
-    h_t = f1(I_t)              the attention map's argmax locations averaged: (x, y) in [0, 1]
+    h_t = f1(I_t)              the attention map's argmax plateau averaged: (x, y) in [0, 1]
     v_t = f2(h_t)              linear 2 -> 64
     u_t = f3(p_t-k+1 .. p_t)   linear k*6 -> 64 (normalized joints)
     a_t:t+m = f4(v_t, u_t)     MLP 128 -> m*6 (normalized joints)
@@ -19,6 +19,7 @@ held-out episodes: as much as the motion itself, and its rollouts stalled or dri
 from __future__ import annotations
 
 import torch
+import torch.nn.functional as F
 from torch import nn
 
 from avil_model.config import JOINT_COUNT, NetworkConfig
@@ -50,16 +51,27 @@ class SpatialAttention(nn.Module):
 
 
 def attention_centroid(logits: torch.Tensor, tolerance: float) -> torch.Tensor:
-    """(batch, 2) mean (x, y) of the locations where the map sigmoid(logits) is within
-    `tolerance` of its maximum; pixel centres in normalized coordinates, (0, 0) top-left."""
-    attention = torch.sigmoid(logits.float()).flatten(1)
-    peak = attention.amax(dim=1, keepdim=True)
-    weights = (attention >= peak - tolerance).float()
+    """(batch, 2) mean (x, y) of the map's argmax plateau: the locations where the map
+    sigmoid(logits) is within `tolerance` of its maximum and joined to the maximum through
+    such locations (8-connected); pixel centres in normalized coordinates, (0, 0) top-left.
+
+    Without the joining, a distractor that lights up almost as much as the bowl pulls the
+    centroid half way to it."""
+    attention = torch.sigmoid(logits.float())
+    peak = attention.amax(dim=(2, 3), keepdim=True)
+    near_peak = attention >= peak - tolerance
+    plateau = (attention == peak).float()
     height_px, width_px = logits.shape[-2:]
+    for _ in range(height_px * width_px):
+        grown = F.max_pool2d(plateau, 3, stride=1, padding=1) * near_peak
+        if torch.equal(grown, plateau):
+            break
+        plateau = grown
     ys = (torch.arange(height_px, device=logits.device) + 0.5) / height_px
     xs = (torch.arange(width_px, device=logits.device) + 0.5) / width_px
     grid_y, grid_x = torch.meshgrid(ys, xs, indexing="ij")
     coords = torch.stack([grid_x.flatten(), grid_y.flatten()], dim=1)
+    weights = plateau.flatten(1)
     return weights @ coords / weights.sum(dim=1, keepdim=True)
 
 

@@ -9,6 +9,7 @@ import torch
 import torch.nn.functional as F
 from torch import nn
 
+from avil_model.colour_jitter import ColourJitter
 from avil_model.config import TrainConfig
 from avil_model.loop import Stage
 from avil_model.network import ActionHead, SpatialAttention, attention_centroid, images_to_input
@@ -56,10 +57,14 @@ def attention_stage(
     config: TrainConfig,
     device: torch.device,
 ) -> Stage:
-    """Stage 1: `trained` (f1, or f1 under DDP) with BCE of its logits against the masks."""
+    """Stage 1: `trained` (f1, or f1 under DDP) with BCE of its logits against the masks,
+    on colour-jittered images unless `config.colour_jitter` is off."""
+    jitter = ColourJitter() if config.colour_jitter else None
 
     def batch_loss(indices: torch.Tensor) -> torch.Tensor:
         images = images_to_input(train.images[train.labeled_frames[indices]], device)
+        if jitter is not None:
+            images = jitter(images)
         masks = train.masks[indices].to(device).float()
         with autocast(device, config.bf16):
             logits = trained(images)

@@ -1,11 +1,12 @@
-"""How far f1's centroid lands from the bowl's centre, per bowl, for argmax tolerances.
+"""How far f1's centroid lands from the bowl's centre, per bowl and food, for tolerances.
 
 `python bench/bench_attention_centroid.py CHECKPOINT` renders the first camera frame of
-granular scenes of every bowl at P1-P3 (seeds 1 and 2), runs the checkpoint's f1 and
-prints, per bowl and tolerance, the mean distance of the centroid from the centre of the
-exact bowl box, in normalized image coordinates (x / width, y / height). The last line is
-the figure: that distance at the checkpoint's own tolerance, averaged over the plastic
-bowls (zero-shot for a model trained on TG).
+every bowl x food scene at P1-P3 (seeds 1 and 2) and of the distractor scenes (TG at P1,
+each food, seeds 1-6), runs the checkpoint's f1 and prints, per condition and argmax
+tolerance, the mean distance of the centroid from the centre of the exact bowl box, in
+normalized image coordinates (x / width, y / height). The last line is the figure: that
+distance at the checkpoint's own tolerance, averaged over every condition but TG with
+granular food (zero-shot for a model trained on it).
 """
 
 from __future__ import annotations
@@ -19,7 +20,7 @@ import torch
 from avil_model.network import attention_centroid
 from avil_model.policy import load_policy
 from collector.bowl_box import bowl_box_px
-from collector.conditions import BOWLS
+from collector.conditions import BOWLS, FOODS
 from collector.render import SceneCamera
 from collector.scene import build_scene
 from collector.scene_config import SceneConfig
@@ -28,11 +29,12 @@ from collector.sim import FeedingSim
 TOLERANCES = (0.01, 0.05, 0.1, 0.2, 0.3, 0.5)
 POSITIONS = ("P1", "P2", "P3")
 SEEDS = (1, 2)
+DISTRACTOR_SEEDS = (1, 2, 3, 4, 5, 6)
 
 
-def first_frame_and_centre(bowl: str, position: str, seed: int) -> tuple[np.ndarray, np.ndarray]:
+def first_frame_and_centre(scene_config: SceneConfig) -> tuple[np.ndarray, np.ndarray]:
     """The camera's first RGB frame and the bowl box centre in normalized image coords."""
-    scene = build_scene(SceneConfig(bowl=bowl, food="granular", position=position, seed=seed))
+    scene = build_scene(scene_config)
     sim = FeedingSim(scene)
     camera = SceneCamera(scene)
     try:
@@ -47,27 +49,49 @@ def first_frame_and_centre(bowl: str, position: str, seed: int) -> tuple[np.ndar
     return rgb, centre
 
 
+def conditions() -> dict[str, list[SceneConfig]]:
+    """Scenes per condition label: every bowl x food, then TG at P1 with distractors."""
+    scenes = {
+        f"{bowl} {food}": [
+            SceneConfig(bowl=bowl, food=food, position=position, seed=seed)
+            for position in POSITIONS
+            for seed in SEEDS
+        ]
+        for bowl in BOWLS
+        for food in FOODS
+    }
+    for food in FOODS:
+        scenes[f"TG {food} distractors"] = [
+            SceneConfig(bowl="TG", food=food, position="P1", seed=seed, distractors=True)
+            for seed in DISTRACTOR_SEEDS
+        ]
+    return scenes
+
+
 def main() -> None:
     if len(sys.argv) != 2:
         raise SystemExit(__doc__)
     policy = load_policy(Path(sys.argv[1]))
-    tolerances = sorted({*TOLERANCES, policy.config.argmax_tolerance})
-    errors: dict[str, dict[float, list[float]]] = {}
-    for bowl in BOWLS:
-        errors[bowl] = {tolerance: [] for tolerance in tolerances}
-        for position in POSITIONS:
-            for seed in SEEDS:
-                rgb, centre = first_frame_and_centre(bowl, position, seed)
-                with torch.inference_mode():
-                    logits = policy.network.attention(policy.image_input(rgb))
-                for tolerance in tolerances:
-                    centroid = attention_centroid(logits, tolerance)[0].double().numpy()
-                    errors[bowl][tolerance].append(float(np.linalg.norm(centroid - centre)))
-        row = "  ".join(f"{t:g}: {np.mean(errors[bowl][t]):.3f}" for t in tolerances)
-        print(f"{bowl}  centroid to bowl centre by tolerance  {row}")
     own = policy.config.argmax_tolerance
-    plastic = [np.mean(errors[bowl][own]) for bowl in BOWLS if bowl != "TG"]
-    print(f"plastic bowls, centroid to bowl centre at tolerance {own:g}: {np.mean(plastic):.3f}")
+    tolerances = sorted({*TOLERANCES, own})
+    zero_shot_errors = []
+    for label, scene_configs in conditions().items():
+        errors: dict[float, list[float]] = {tolerance: [] for tolerance in tolerances}
+        for scene_config in scene_configs:
+            rgb, centre = first_frame_and_centre(scene_config)
+            with torch.inference_mode():
+                logits = policy.network.attention(policy.image_input(rgb))
+            for tolerance in tolerances:
+                centroid = attention_centroid(logits, tolerance)[0].double().numpy()
+                errors[tolerance].append(float(np.linalg.norm(centroid - centre)))
+        row = "  ".join(f"{t:g}: {np.mean(errors[t]):.3f}" for t in tolerances)
+        print(f"{label:<26} centroid to bowl centre by tolerance  {row}", flush=True)
+        if label != "TG granular":
+            zero_shot_errors.append(np.mean(errors[own]))
+    print(
+        f"zero-shot conditions, centroid to bowl centre at tolerance {own:g}: "
+        f"{np.mean(zero_shot_errors):.3f}"
+    )
 
 
 if __name__ == "__main__":

@@ -1,0 +1,56 @@
+"""Stage 1's colour jitter: channels reordered and tinted per image, no pixel moved."""
+
+from __future__ import annotations
+
+import itertools
+
+import torch
+
+from avil_model.colour_jitter import ColourJitter
+
+
+def three_channel_images(batch: int) -> torch.Tensor:
+    """Images whose channels are differently ordered ramps in 0.1-0.7 (no jitter below
+    clips them): each channel is identifiable in the output."""
+    ramp = torch.linspace(0.0, 0.2, 12 * 16)
+    patterns = (ramp, ramp.flip(0), ramp.reshape(16, 12).T.flatten())
+    channels = torch.stack([0.1 + 0.2 * c + p for c, p in enumerate(patterns)]).reshape(3, 12, 16)
+    return channels.expand(batch, 3, 12, 16).clone()
+
+
+def source_channel(output: torch.Tensor, image: torch.Tensor) -> int:
+    """The input channel `output` (H, W) is an affine copy of (correlation 1)."""
+    correlations = [
+        torch.corrcoef(torch.stack([output.flatten(), channel.flatten()]))[0, 1]
+        for channel in image
+    ]
+    matches = [index for index, value in enumerate(correlations) if value > 0.9999]
+    assert len(matches) == 1, correlations
+    return matches[0]
+
+
+def test_each_image_gets_a_channel_order_and_gains_but_keeps_its_pixels() -> None:
+    torch.manual_seed(0)
+    images = three_channel_images(48)
+    jittered = ColourJitter(gain_range=(0.8, 1.2), brightness=0.05)(images)
+    assert jittered.shape == images.shape and jittered.min() >= 0 and jittered.max() <= 1
+    orders = set()
+    for output, image in zip(jittered, images, strict=True):
+        order = tuple(source_channel(channel, image) for channel in output)
+        assert sorted(order) == [0, 1, 2]
+        orders.add(order)
+        gains = [
+            (output[c].max() - output[c].min()) / (image[s].max() - image[s].min())
+            for c, s in enumerate(order)
+        ]
+        assert all(0.8 - 1e-4 <= float(gain) <= 1.2 + 1e-4 for gain in gains)
+    assert orders == set(itertools.permutations(range(3)))
+
+
+def test_the_draw_follows_torch_s_rng_so_a_resumed_run_repeats_it() -> None:
+    images = three_channel_images(4)
+    torch.manual_seed(7)
+    first = ColourJitter()(images)
+    torch.manual_seed(7)
+    assert torch.equal(ColourJitter()(images), first)
+    assert not torch.equal(ColourJitter()(images), first)
