@@ -61,9 +61,9 @@ def parse_config(argv: Sequence[str] | None = None) -> TrainConfig:
         parser.add_argument(f"--{name}", action="append", default=[], help=f"train on this {name}")
     parser.add_argument("--verified-only", action="store_true", help="only verified labels")
     parser.add_argument(
-        "--no-colour-jitter",
+        "--no-augment",
         action="store_true",
-        help="train f1 on the frames' own colours (default: random channel order and tint)",
+        help="train f1 on the frames as recorded (default: random zoom, channel order, tint)",
     )
     parser.add_argument("--validation-fraction", type=float, default=defaults.validation_fraction)
     parser.add_argument("--seed", type=int, default=defaults.seed)
@@ -90,7 +90,7 @@ def parse_config(argv: Sequence[str] | None = None) -> TrainConfig:
             stage2_lr=args.stage2_lr,
             validation_fraction=args.validation_fraction,
             verified_only=args.verified_only,
-            colour_jitter=not args.no_colour_jitter,
+            augment=not args.no_augment,
             seed=args.seed,
             device=args.device,
             bf16=args.bf16,

@@ -15,6 +15,7 @@ from avil_model.loop import Stage
 from avil_model.network import ActionHead, SpatialAttention, attention_centroid, images_to_input
 from avil_model.quality import AttentionQuality, attention_quality
 from avil_model.samples import JointNormalization, SplitSamples
+from avil_model.zoom_jitter import ZoomJitter
 
 EVAL_BATCH = 16  # frames per forward pass outside training (2x faster on CPU than 128: cache)
 
@@ -58,14 +59,15 @@ def attention_stage(
     device: torch.device,
 ) -> Stage:
     """Stage 1: `trained` (f1, or f1 under DDP) with BCE of its logits against the masks,
-    on colour-jittered images unless `config.colour_jitter` is off."""
-    jitter = ColourJitter() if config.colour_jitter else None
+    on zoomed and colour-jittered samples unless `config.augment` is off."""
+    zoom, recolour = ZoomJitter(), ColourJitter()
 
     def batch_loss(indices: torch.Tensor) -> torch.Tensor:
         images = images_to_input(train.images[train.labeled_frames[indices]], device)
-        if jitter is not None:
-            images = jitter(images)
         masks = train.masks[indices].to(device).float()
+        if config.augment:
+            images, masks = zoom(images, masks)
+            images = recolour(images)
         with autocast(device, config.bf16):
             logits = trained(images)
         return F.binary_cross_entropy_with_logits(logits.float(), masks)

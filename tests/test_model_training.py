@@ -81,7 +81,7 @@ def test_run_folder_holds_config_checkpoint_and_pictures(run: tuple[Path, Path])
     recordings, output = run
     config = json.loads((output / "config.json").read_text())
     assert config["recordings"] == str(recordings) and config["stage1_epochs"] == 12
-    assert config["colour_jitter"] is True
+    assert config["augment"] is True
     assert config["conditions"] == {"bowls": ["TG"], "foods": ["granular"], "positions": []}
     checkpoint = output / "checkpoint"
     assert sorted(p.name for p in checkpoint.iterdir()) == [
@@ -98,9 +98,9 @@ def test_run_folder_holds_config_checkpoint_and_pictures(run: tuple[Path, Path])
         assert (output / png).read_bytes()[:8] == PNG_SIGNATURE
 
 
-def test_colour_jitter_is_on_unless_turned_off() -> None:
-    assert cli.parse_config(["recordings"]).colour_jitter
-    assert not cli.parse_config(["recordings", "--no-colour-jitter"]).colour_jitter
+def test_stage1_augmentation_is_on_unless_turned_off() -> None:
+    assert cli.parse_config(["recordings"]).augment
+    assert not cli.parse_config(["recordings", "--no-augment"]).augment
 
 
 def test_policy_predicts_the_next_m_joint_vectors(run: tuple[Path, Path]) -> None:

@@ -1,4 +1,5 @@
-"""Stage 1's colour jitter: channels reordered and tinted per image, no pixel moved."""
+"""Stage 1's augmentation: channels reordered and tinted per image with no pixel moved;
+image and mask zoomed together about the bowl."""
 
 from __future__ import annotations
 
@@ -7,6 +8,7 @@ import itertools
 import torch
 
 from avil_model.colour_jitter import ColourJitter
+from avil_model.zoom_jitter import ZoomJitter, mask_centre
 
 
 def three_channel_images(batch: int) -> torch.Tensor:
@@ -54,3 +56,19 @@ def test_the_draw_follows_torch_s_rng_so_a_resumed_run_repeats_it() -> None:
     torch.manual_seed(7)
     assert torch.equal(ColourJitter()(images), first)
     assert not torch.equal(ColourJitter()(images), first)
+
+
+def test_zoom_scales_image_and_mask_together_about_the_bowl() -> None:
+    images = torch.zeros(2, 3, 72, 96)
+    masks = torch.zeros(2, 1, 72, 96)
+    masks[:, :, 20:34, 30:50] = 1.0
+    images[:, 1:2] = masks  # the bowl is green, the rest black
+    torch.manual_seed(0)
+
+    zoomed, zoomed_masks = ZoomJitter(scale_range=(1.3, 1.3))(images, masks)
+
+    area = zoomed_masks.sum(dim=(1, 2, 3))
+    torch.testing.assert_close(area, torch.full((2,), 14 * 20 * 1.3**2), rtol=0.03, atol=0)
+    torch.testing.assert_close(mask_centre(zoomed_masks), mask_centre(masks), atol=0.01, rtol=0)
+    green = zoomed[:, 1:2] > 0.5
+    assert torch.equal(green, zoomed_masks.bool())
