@@ -61,18 +61,24 @@ def attention_centroid(logits: torch.Tensor, tolerance: float) -> torch.Tensor:
     peak = attention.amax(dim=(2, 3), keepdim=True)
     near_peak = attention >= peak - tolerance
     plateau = (attention == peak).float()
-    height_px, width_px = logits.shape[-2:]
-    for _ in range(height_px * width_px):
+    for _ in range(plateau[0, 0].numel()):
         grown = F.max_pool2d(plateau, 3, stride=1, padding=1) * near_peak
         if torch.equal(grown, plateau):
             break
         plateau = grown
-    ys = (torch.arange(height_px, device=logits.device) + 0.5) / height_px
-    xs = (torch.arange(width_px, device=logits.device) + 0.5) / width_px
+    return weighted_mean_xy(plateau)
+
+
+def weighted_mean_xy(weights: torch.Tensor) -> torch.Tensor:
+    """(batch, 2) mean (x, y) of the pixel centres of maps (batch, 1, H, W) weighted by
+    them, in normalized coordinates, (0, 0) top-left; (0, 0) for an all-zero map."""
+    height_px, width_px = weights.shape[-2:]
+    ys = (torch.arange(height_px, device=weights.device) + 0.5) / height_px
+    xs = (torch.arange(width_px, device=weights.device) + 0.5) / width_px
     grid_y, grid_x = torch.meshgrid(ys, xs, indexing="ij")
     coords = torch.stack([grid_x.flatten(), grid_y.flatten()], dim=1)
-    weights = plateau.flatten(1)
-    return weights @ coords / weights.sum(dim=1, keepdim=True)
+    flat = weights.flatten(1).float()
+    return flat @ coords / flat.sum(dim=1, keepdim=True).clamp_min(1e-12)
 
 
 class ActionHead(nn.Module):

@@ -14,6 +14,8 @@ from dataclasses import dataclass
 import torch
 import torch.nn.functional as F
 
+from avil_model.network import weighted_mean_xy
+
 
 @dataclass(frozen=True)
 class ZoomJitter:
@@ -39,13 +41,7 @@ class ZoomJitter:
 
 
 def mask_centre(masks: torch.Tensor) -> torch.Tensor:
-    """(batch, 2) mean (x, y) of each mask in grid_sample's [-1, 1] coordinates; the image
-    centre for an empty mask."""
-    height_px, width_px = masks.shape[-2:]
-    ys = (torch.arange(height_px, device=masks.device) + 0.5) / height_px * 2 - 1
-    xs = (torch.arange(width_px, device=masks.device) + 0.5) / width_px * 2 - 1
-    weights = masks[:, 0]
-    total = weights.sum(dim=(1, 2)).clamp_min(1e-6)
-    x = (weights.sum(dim=1) * xs).sum(dim=1) / total
-    y = (weights.sum(dim=2) * ys).sum(dim=1) / total
-    return torch.stack([x, y], dim=1)
+    """(batch, 2) mean (x, y) of each mask (batch, 1, H, W) in grid_sample's [-1, 1]
+    coordinates; the image centre for an empty mask."""
+    empty = masks.flatten(1).sum(dim=1, keepdim=True) == 0
+    return torch.where(empty, 0.0, weighted_mean_xy(masks) * 2 - 1)
