@@ -61,7 +61,7 @@ def attention_centroid(logits: torch.Tensor, tolerance: float) -> torch.Tensor:
     peak = attention.amax(dim=(2, 3), keepdim=True)
     near_peak = attention >= peak - tolerance
     plateau = (attention == peak).float()
-    for _ in range(plateau[0, 0].numel()):
+    for _ in range(logits.shape[-2] * logits.shape[-1]):
         grown = F.max_pool2d(plateau, 3, stride=1, padding=1) * near_peak
         if torch.equal(grown, plateau):
             break
