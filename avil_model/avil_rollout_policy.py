@@ -22,6 +22,7 @@ from pathlib import Path
 
 import numpy as np
 
+from avil_model.config import JOINT_COUNT
 from avil_model.policy import Policy as TrainedPolicy
 from avil_model.policy import load_policy
 from avil_model.rollout import Observation
@@ -39,7 +40,7 @@ class AvilRolloutPolicy:
     def __init__(self, policy: TrainedPolicy, max_lead_rad: float = MAX_LEAD_RAD) -> None:
         self.policy = policy
         self.max_lead_rad = max_lead_rad
-        self._command_rad = np.zeros(6)
+        self._command_rad = np.zeros(JOINT_COUNT)
 
     @classmethod
     def from_checkpoint(cls, checkpoint_dir: Path) -> AvilRolloutPolicy:

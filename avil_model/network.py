@@ -18,8 +18,9 @@ held-out episodes: as much as the motion itself, and its rollouts stalled or dri
 
 from __future__ import annotations
 
+import cv2
+import numpy as np
 import torch
-import torch.nn.functional as F
 from torch import nn
 
 from avil_model.config import JOINT_COUNT, NetworkConfig
@@ -59,14 +60,13 @@ def attention_centroid(logits: torch.Tensor, tolerance: float) -> torch.Tensor:
     centroid half way to it."""
     attention = torch.sigmoid(logits.float())
     peak = attention.amax(dim=(2, 3), keepdim=True)
-    near_peak = attention >= peak - tolerance
-    plateau = (attention == peak).float()
-    for _ in range(logits.shape[-2] * logits.shape[-1]):
-        grown = F.max_pool2d(plateau, 3, stride=1, padding=1) * near_peak
-        if torch.equal(grown, plateau):
-            break
-        plateau = grown
-    return weighted_mean_xy(plateau)
+    near_peak = (attention >= peak - tolerance)[:, 0].cpu().numpy().astype(np.uint8)
+    at_peak = (attention == peak)[:, 0].cpu().numpy()
+    plateau = np.zeros(near_peak.shape, np.float32)
+    for index, (candidates, peaks) in enumerate(zip(near_peak, at_peak, strict=True)):
+        _, labels = cv2.connectedComponents(candidates, connectivity=8)
+        plateau[index] = np.isin(labels, labels[peaks])
+    return weighted_mean_xy(torch.from_numpy(plateau)[:, None].to(logits.device))
 
 
 def weighted_mean_xy(weights: torch.Tensor) -> torch.Tensor:
