@@ -63,7 +63,7 @@ def parse_config(argv: Sequence[str] | None = None) -> TrainConfig:
     parser.add_argument(
         "--no-augment",
         action="store_true",
-        help="train f1 on the frames as recorded (default: random zoom, channel order, tint)",
+        help="train f1 on the frames as recorded (default: random zoom, bowl paint, colours)",
     )
     parser.add_argument("--validation-fraction", type=float, default=defaults.validation_fraction)
     parser.add_argument("--seed", type=int, default=defaults.seed)

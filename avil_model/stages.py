@@ -9,6 +9,7 @@ import torch
 import torch.nn.functional as F
 from torch import nn
 
+from avil_model.bowl_tint import BowlTint
 from avil_model.colour_jitter import ColourJitter
 from avil_model.config import TrainConfig
 from avil_model.loop import Stage
@@ -59,15 +60,16 @@ def attention_stage(
     device: torch.device,
 ) -> Stage:
     """Stage 1: `trained` (f1, or f1 under DDP) with BCE of its logits against the masks,
-    on zoomed and colour-jittered samples unless `config.augment` is off."""
-    zoom, recolour = ZoomJitter(), ColourJitter()
+    on samples zoomed, their bowl painted and colour-jittered unless `config.augment` is
+    off."""
+    zoom, paint, recolour = ZoomJitter(), BowlTint(), ColourJitter()
 
     def batch_loss(indices: torch.Tensor) -> torch.Tensor:
         images = images_to_input(train.images[train.labeled_frames[indices]], device)
         masks = train.masks[indices].to(device).float()
         if config.augment:
             images, masks = zoom(images, masks)
-            images = recolour(images)
+            images = recolour(paint(images, masks))
         with autocast(device, config.bf16):
             logits = trained(images)
         return F.binary_cross_entropy_with_logits(logits.float(), masks)

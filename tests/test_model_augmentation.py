@@ -1,5 +1,5 @@
 """Stage 1's augmentation: channels reordered and tinted per image with no pixel moved;
-image and mask zoomed together about the bowl."""
+image and mask zoomed together about the bowl; the bowl's ellipse painted."""
 
 from __future__ import annotations
 
@@ -7,6 +7,7 @@ import itertools
 
 import torch
 
+from avil_model.bowl_tint import BowlTint, elliptic_radius
 from avil_model.colour_jitter import ColourJitter
 from avil_model.zoom_jitter import ZoomJitter, mask_centre
 
@@ -72,3 +73,54 @@ def test_zoom_scales_image_and_mask_together_about_the_bowl() -> None:
     torch.testing.assert_close(mask_centre(zoomed_masks), mask_centre(masks), atol=0.01, rtol=0)
     green = zoomed[:, 1:2] > 0.5
     assert torch.equal(green, zoomed_masks.bool())
+
+
+def test_bowl_tint_paints_only_the_ellipse_inside_the_box_and_leaves_the_mask() -> None:
+    images = torch.rand(3, 3, 72, 96)
+    masks = torch.zeros(3, 1, 72, 96)
+    masks[:2, :, 20:34, 30:50] = 1.0  # the third image has no labeled bowl
+    torch.manual_seed(0)
+
+    tint = BowlTint(probability=1.0, opacity_range=(1.0, 1.0), opening_range=(0.0, 0.0))
+    painted = tint(images, masks)
+
+    ellipse = elliptic_radius(masks) <= 1.0
+    assert ellipse[0, 0, 27, 40] and not ellipse[0, 0, 20, 30]  # centre in, corner out
+    area = ellipse[0].sum().float()
+    torch.testing.assert_close(area, torch.tensor(torch.pi * 7 * 10), rtol=0.03, atol=0)
+    assert ellipse[2].sum() == 0
+    outside = ~ellipse.expand_as(images)
+    assert torch.equal(painted[outside], images[outside])
+    inside = painted[0][:, ellipse[0, 0]]
+    colour = inside / (0.6 + 0.8 * images[0].mean(dim=0)[ellipse[0, 0]])  # shaded by the image
+    unclipped = (inside < 1.0).all(dim=0)
+    assert torch.allclose(colour[:, unclipped], colour[:, unclipped][:, :1], atol=1e-5)
+
+
+def test_bowl_tint_keeps_the_opening_where_an_opaque_bowl_shows_its_food() -> None:
+    images = torch.rand(2, 3, 72, 96)
+    masks = torch.zeros(2, 1, 72, 96)
+    masks[:, :, 20:34, 30:50] = 1.0
+    torch.manual_seed(0)
+
+    tint = BowlTint(probability=1.0, opacity_range=(1.0, 1.0), opening_range=(0.5, 0.5))
+    painted = tint(images, masks)
+
+    radius = elliptic_radius(masks).expand_as(images)
+    changed = painted != images
+    assert not changed[radius <= 0.5].any()
+    ring = (radius > 0.5) & (radius <= 1.0)
+    assert changed[ring].float().mean() > 0.95  # all but pixels whose paint equals them
+
+
+def test_bowl_tint_leaves_images_it_does_not_draw_and_repeats_on_resume() -> None:
+    images = torch.rand(64, 3, 24, 32)
+    masks = torch.zeros(64, 1, 24, 32)
+    masks[:, :, 6:18, 8:24] = 1.0
+    assert torch.equal(BowlTint(probability=0.0)(images, masks), images)
+    torch.manual_seed(5)
+    first = BowlTint()(images, masks)
+    changed = (first != images).flatten(1).any(dim=1).float().mean()
+    assert 0.3 < float(changed) < 0.7  # about half the images painted
+    torch.manual_seed(5)
+    assert torch.equal(BowlTint()(images, masks), first)
