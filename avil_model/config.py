@@ -35,7 +35,7 @@ class NetworkConfig:
     # it on the glass bowl, 0.042-0.062 on the plastic ones (normalized image
     # coordinates); at 0.3 (the map peaks near 0.8) it is the predicted bowl: 0.005 on
     # glass, 0.015-0.060 on plastic (bench/bench_attention_centroid.py, the pipeline's
-    # checkpoint before stage 1's augmentation; with it 0.008 and 0.013-0.044).
+    # checkpoint before stage 1's augmentation; with it 0.006 and 0.007-0.027).
     argmax_tolerance: float = 0.3
     history_steps: int = 4  # k: joint vectors in the state
     future_steps: int = 2  # m: joint vectors predicted
