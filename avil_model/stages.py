@@ -9,7 +9,7 @@ import torch
 import torch.nn.functional as F
 from torch import nn
 
-from avil_model.bowl_tint import BowlTint
+from avil_model.bowl_paint import BowlPaint
 from avil_model.colour_jitter import ColourJitter
 from avil_model.config import TrainConfig
 from avil_model.loop import Stage
@@ -62,7 +62,7 @@ def attention_stage(
     """Stage 1: `trained` (f1, or f1 under DDP) with BCE of its logits against the masks,
     on samples zoomed, their bowl painted and colour-jittered unless `config.augment` is
     off."""
-    zoom, paint, recolour = ZoomJitter(), BowlTint(), ColourJitter()
+    zoom, paint, recolour = ZoomJitter(), BowlPaint(), ColourJitter()
 
     def batch_loss(indices: torch.Tensor) -> torch.Tensor:
         images = images_to_input(train.images[train.labeled_frames[indices]], device)

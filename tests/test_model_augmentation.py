@@ -7,7 +7,7 @@ import itertools
 
 import torch
 
-from avil_model.bowl_tint import BowlTint, elliptic_radius
+from avil_model.bowl_paint import BowlPaint, elliptic_radius
 from avil_model.colour_jitter import ColourJitter
 from avil_model.zoom_jitter import ZoomJitter, mask_centre
 
@@ -75,14 +75,14 @@ def test_zoom_scales_image_and_mask_together_about_the_bowl() -> None:
     assert torch.equal(green, zoomed_masks.bool())
 
 
-def test_bowl_tint_paints_only_the_ellipse_inside_the_box_and_leaves_the_mask() -> None:
+def test_bowl_paint_paints_only_the_ellipse_inside_the_box_and_leaves_the_mask() -> None:
     images = torch.rand(3, 3, 72, 96)
     masks = torch.zeros(3, 1, 72, 96)
     masks[:2, :, 20:34, 30:50] = 1.0  # the third image has no labeled bowl
     torch.manual_seed(0)
 
-    tint = BowlTint(probability=1.0, opacity_range=(1.0, 1.0), opening_range=(0.0, 0.0))
-    painted = tint(images, masks)
+    paint = BowlPaint(probability=1.0, opacity_range=(1.0, 1.0), opening_range=(0.0, 0.0))
+    painted = paint(images, masks)
 
     ellipse = elliptic_radius(masks) <= 1.0
     assert ellipse[0, 0, 27, 40] and not ellipse[0, 0, 20, 30]  # centre in, corner out
@@ -97,14 +97,14 @@ def test_bowl_tint_paints_only_the_ellipse_inside_the_box_and_leaves_the_mask() 
     assert torch.allclose(colour[:, unclipped], colour[:, unclipped][:, :1], atol=1e-5)
 
 
-def test_bowl_tint_keeps_the_opening_where_an_opaque_bowl_shows_its_food() -> None:
+def test_bowl_paint_keeps_the_opening_where_an_opaque_bowl_shows_its_food() -> None:
     images = torch.rand(2, 3, 72, 96)
     masks = torch.zeros(2, 1, 72, 96)
     masks[:, :, 20:34, 30:50] = 1.0
     torch.manual_seed(0)
 
-    tint = BowlTint(probability=1.0, opacity_range=(1.0, 1.0), opening_range=(0.5, 0.5))
-    painted = tint(images, masks)
+    paint = BowlPaint(probability=1.0, opacity_range=(1.0, 1.0), opening_range=(0.5, 0.5))
+    painted = paint(images, masks)
 
     radius = elliptic_radius(masks).expand_as(images)
     changed = painted != images
@@ -113,14 +113,14 @@ def test_bowl_tint_keeps_the_opening_where_an_opaque_bowl_shows_its_food() -> No
     assert changed[ring].float().mean() > 0.95  # all but pixels whose paint equals them
 
 
-def test_bowl_tint_leaves_images_it_does_not_draw_and_repeats_on_resume() -> None:
+def test_bowl_paint_leaves_images_it_does_not_draw_and_repeats_on_resume() -> None:
     images = torch.rand(64, 3, 24, 32)
     masks = torch.zeros(64, 1, 24, 32)
     masks[:, :, 6:18, 8:24] = 1.0
-    assert torch.equal(BowlTint(probability=0.0)(images, masks), images)
+    assert torch.equal(BowlPaint(probability=0.0)(images, masks), images)
     torch.manual_seed(5)
-    first = BowlTint()(images, masks)
+    first = BowlPaint()(images, masks)
     changed = (first != images).flatten(1).any(dim=1).float().mean()
     assert 0.3 < float(changed) < 0.7  # about half the images painted
     torch.manual_seed(5)
-    assert torch.equal(BowlTint()(images, masks), first)
+    assert torch.equal(BowlPaint()(images, masks), first)

@@ -21,7 +21,7 @@ from avil_model.network import weighted_mean_xy
 
 
 @dataclass(frozen=True)
-class BowlTint:
+class BowlPaint:
     """Per-image random paint over the ellipse inscribed in the mask's box."""
 
     probability: float = 0.5  # share of images painted
@@ -40,10 +40,10 @@ class BowlTint:
         opening = torch.empty(batch).uniform_(*self.opening_range).to(images.device)
         radius = elliptic_radius(masks)
         ring = ((radius <= 1.0) & (radius > opening[:, None, None, None])).to(images.dtype)
-        ellipse = ring * opacity.to(images.device)[:, None, None, None]
+        weight = ring * opacity.to(images.device)[:, None, None, None]
         brightness = images.mean(dim=1, keepdim=True)
         paint = colour * (0.6 + 0.8 * brightness)
-        return (images * (1.0 - ellipse) + paint * ellipse).clamp_(0.0, 1.0)
+        return (images * (1.0 - weight) + paint * weight).clamp_(0.0, 1.0)
 
 
 def elliptic_radius(masks: torch.Tensor) -> torch.Tensor:
