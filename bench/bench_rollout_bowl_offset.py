@@ -1,0 +1,82 @@
+"""Where AVIL's cup goes in the bowl: its offset from the bowl's centre while it is down.
+
+`python bench/bench_rollout_bowl_offset.py CHECKPOINT [POSITION] [FOOD]` runs closed-loop
+AVIL rollouts of the TG bowl at POSITION (P1) with FOOD (liquid), seeds 1-8, and records the
+cup body's (x, y) in the world frame whenever it is more than `DOWN_BELOW_RIM_M` below the
+rim. Per trial it prints the bowl's placement jitter (its offset from the nominal position),
+the cup's mean offset from the bowl's centre, the score and the pieces in the spoon; then
+the slope of the cup's x against the bowl's x (1: follows the bowl's placement fully) and,
+last, the mean distance of the cup from the bowl's centre in metres. For scale: the
+expert's drag line runs at most 0.008 m sideways of the centre (`ScoopRanges`), 0.017 m
+either side of it along the drag in TG.
+"""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+import numpy as np
+
+from avil_model.avil_rollout_policy import AvilRolloutPolicy
+from avil_model.rollout import Observation, run_rollout
+from collector.bowl import rim_height_m
+from collector.conditions import POSITIONS_M
+from collector.scene import build_scene
+from collector.scene_config import SceneConfig
+from collector.sim import FeedingSim
+
+SEEDS = range(1, 9)
+DOWN_BELOW_RIM_M = 0.02
+
+
+class CupTracingPolicy(AvilRolloutPolicy):
+    """The AVIL rollout policy, noting the cup's (x, y) each frame it is down in the bowl."""
+
+    def start(self, sim: FeedingSim) -> None:
+        super().start(sim)
+        self.down_xy_m: list[np.ndarray] = []
+
+    def act(self, observation: Observation) -> np.ndarray:
+        sim = observation.sim
+        cup_m = sim.data.xpos[sim.scene.cup_body_id]
+        if cup_m[2] < rim_height_m(sim.scene.bowl) - DOWN_BELOW_RIM_M:
+            self.down_xy_m.append(cup_m[:2].copy())
+        return super().act(observation)
+
+
+def main() -> None:
+    if not 2 <= len(sys.argv) <= 4:
+        raise SystemExit(__doc__)
+    position = sys.argv[2] if len(sys.argv) > 2 else "P1"
+    food = sys.argv[3] if len(sys.argv) > 3 else "liquid"
+    policy = CupTracingPolicy.from_checkpoint(Path(sys.argv[1]))
+    nominal_m = np.array(POSITIONS_M[position])
+    jitters_m, offsets_m = [], []
+    for seed in SEEDS:
+        scene_config = SceneConfig(bowl="TG", food=food, position=position, seed=seed)
+        bowl_xy_m = build_scene(scene_config).bowl_xy_m
+        result = run_rollout(scene_config, policy)
+        if not policy.down_xy_m:
+            print(f"seed {seed}: the cup never went {DOWN_BELOW_RIM_M} m below the rim")
+            continue
+        offset_m = np.mean(policy.down_xy_m, axis=0) - bowl_xy_m
+        jitters_m.append(bowl_xy_m - nominal_m)
+        offsets_m.append(offset_m)
+        print(
+            f"seed {seed}: bowl jitter {np.round(bowl_xy_m - nominal_m, 3)} m, cup from the "
+            f"bowl's centre {np.round(offset_m, 3)} m, score {result.score:g}, "
+            f"{result.in_spoon} in the spoon",
+            flush=True,
+        )
+    jitter_x_m = np.array(jitters_m)[:, 0]
+    cup_x_m = jitter_x_m + np.array(offsets_m)[:, 0]
+    print(f"cup x against bowl x: slope {np.polyfit(jitter_x_m, cup_x_m, 1)[0]:.2f}")
+    print(
+        f"TG at {position} with {food}: mean cup distance from the bowl's centre while down "
+        f"{np.mean(np.linalg.norm(offsets_m, axis=1)):.3f} m"
+    )
+
+
+if __name__ == "__main__":
+    main()
