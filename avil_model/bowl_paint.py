@@ -17,7 +17,7 @@ from dataclasses import dataclass
 
 import torch
 
-from avil_model.network import weighted_mean_xy
+from avil_model.network import pixel_centres_xy, weighted_mean_xy
 
 
 @dataclass(frozen=True)
@@ -55,8 +55,7 @@ def elliptic_radius(masks: torch.Tensor) -> torch.Tensor:
     centre = weighted_mean_xy((rows[:, :, None] * columns[:, None, :])[:, None])  # box's
     half_width = columns.sum(dim=1) / (2 * width_px)
     half_height = rows.sum(dim=1) / (2 * height_px)
-    ys = (torch.arange(height_px, device=masks.device) + 0.5) / height_px
-    xs = (torch.arange(width_px, device=masks.device) + 0.5) / width_px
+    xs, ys = pixel_centres_xy(height_px, width_px, masks.device)
     dx = (xs[None, None, :] - centre[:, 0, None, None]) / half_width.clamp_min(1e-6)[:, None, None]
     dy = (ys[None, :, None] - centre[:, 1, None, None]) / half_height.clamp_min(1e-6)[:, None, None]
     radius = torch.where((half_width > 0)[:, None, None], (dx**2 + dy**2).sqrt(), torch.inf)

@@ -72,13 +72,20 @@ def attention_centroid(logits: torch.Tensor, tolerance: float) -> torch.Tensor:
 def weighted_mean_xy(weights: torch.Tensor) -> torch.Tensor:
     """(batch, 2) mean (x, y) of the pixel centres of maps (batch, 1, H, W) weighted by
     them, in normalized coordinates, (0, 0) top-left; (0, 0) for an all-zero map."""
-    height_px, width_px = weights.shape[-2:]
-    ys = (torch.arange(height_px, device=weights.device) + 0.5) / height_px
-    xs = (torch.arange(width_px, device=weights.device) + 0.5) / width_px
+    xs, ys = pixel_centres_xy(*weights.shape[-2:], weights.device)
     grid_y, grid_x = torch.meshgrid(ys, xs, indexing="ij")
     coords = torch.stack([grid_x.flatten(), grid_y.flatten()], dim=1)
     flat = weights.flatten(1).float()
     return flat @ coords / flat.sum(dim=1, keepdim=True).clamp_min(1e-12)
+
+
+def pixel_centres_xy(
+    height_px: int, width_px: int, device: torch.device
+) -> tuple[torch.Tensor, torch.Tensor]:
+    """(W,) x and (H,) y of the pixel centres of an H x W map in normalized coordinates."""
+    xs = (torch.arange(width_px, device=device) + 0.5) / width_px
+    ys = (torch.arange(height_px, device=device) + 0.5) / height_px
+    return xs, ys
 
 
 class ActionHead(nn.Module):
