@@ -29,8 +29,8 @@ from collector import contract
 from collector.durable_files import fsync_path
 
 FORMAT_NAME = "avil-checkpoint"
-FORMAT_VERSION = 2  # 2: the action head works in displacements (network.py)
-READABLE_FORMAT_VERSIONS = frozenset({2})
+FORMAT_VERSION = 3  # 2: the head works in displacements; 3: it standardizes the centroid
+READABLE_FORMAT_VERSIONS = frozenset({3})
 MODEL_WEIGHTS = "model.safetensors"
 MODEL_SIDECAR = "model.json"
 STATE_TENSORS = "train_state.safetensors"

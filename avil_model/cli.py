@@ -49,6 +49,18 @@ def parse_config(argv: Sequence[str] | None = None) -> TrainConfig:
     parser.add_argument("--batch-size", type=int, default=defaults.batch_size)
     parser.add_argument("--stage1-lr", type=float, default=defaults.stage1_lr)
     parser.add_argument("--stage2-lr", type=float, default=defaults.stage2_lr)
+    parser.add_argument(
+        "--stage2-joint-noise-rad",
+        type=float,
+        default=defaults.stage2_joint_noise_rad,
+        help="std of the random offset added to each stage-2 joint history (0: none)",
+    )
+    parser.add_argument(
+        "--stage2-correction-frames",
+        type=float,
+        default=defaults.stage2_correction_frames,
+        help="frames over which the stage-2 targets undo that offset (e-folding)",
+    )
     parser.add_argument("--device", default=defaults.device, help="auto, cpu, cuda or cuda:N")
     parser.add_argument("--bf16", action="store_true", help="bfloat16 autocast for f1")
     parser.add_argument(
@@ -88,6 +100,8 @@ def parse_config(argv: Sequence[str] | None = None) -> TrainConfig:
             batch_size=args.batch_size,
             stage1_lr=args.stage1_lr,
             stage2_lr=args.stage2_lr,
+            stage2_joint_noise_rad=args.stage2_joint_noise_rad,
+            stage2_correction_frames=args.stage2_correction_frames,
             validation_fraction=args.validation_fraction,
             verified_only=args.verified_only,
             augment=not args.no_augment,

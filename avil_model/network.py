@@ -1,7 +1,7 @@
 """The AVIL network: f1 spatial attention, f2 and f3 embeddings, f4 control MLP.
 
     h_t = f1(I_t)              the attention map's argmax plateau averaged: (x, y) in [0, 1]
-    v_t = f2(h_t)              linear 2 -> 64
+    v_t = f2(h_t)              linear 2 -> 64 (h_t standardized by the training centroids)
     u_t = f3(p_t-k+1 .. p_t)   linear k*6 -> 64 (normalized joints)
     a_t:t+m = f4(v_t, u_t)     MLP 128 -> m*6 (normalized joints)
 
@@ -14,6 +14,12 @@ the demonstrations' per-frame motion s, and the head adds them to p_t. At 30 Hz 
 moves a joint by 0.002-0.010 rad on average while the joints spread over 0.1-0.8 rad, so a
 head that returns absolute positions (as first built) erred by 0.007 rad per frame on
 held-out episodes: as much as the motion itself, and its rollouts stalled or drifted.
+
+f2's input is standardized by the mean and std of the training centroids, kept as buffers
+in the checkpoint. Raw, the centroid moves 0.01-0.02 within one position's placement
+jitter, a signal too small beside the joints for the head to learn to follow: driven
+without physics from the start pose (TG at P1, seeds 1-8) its cup followed the bowl's
+sideways placement with slope 0.19; standardized, 0.57 (and 1.28 with `JointOffset`).
 """
 
 from __future__ import annotations
@@ -101,6 +107,8 @@ class ActionHead(nn.Module):
         self.register_buffer("step_scale", step_scale.float().reshape(JOINT_COUNT), False)
         steps_ahead = torch.arange(1, network.future_steps + 1, dtype=torch.float32)
         self.register_buffer("steps_ahead", steps_ahead[:, None], False)
+        self.register_buffer("centroid_mean", torch.full((2,), 0.5))
+        self.register_buffer("centroid_std", torch.ones(2))
         self.visual_embedding = nn.Linear(2, network.embed_dim)
         self.proprioception_embedding = nn.Linear(
             network.history_steps * JOINT_COUNT, network.embed_dim
@@ -113,11 +121,16 @@ class ActionHead(nn.Module):
         layers.append(nn.Linear(in_features, network.future_steps * JOINT_COUNT))
         self.control = nn.Sequential(*layers)
 
+    def fit_centroid_scale(self, centroids: torch.Tensor) -> None:
+        """Standardize f2's input by the training centroids' (batch, 2) mean and std."""
+        self.centroid_mean.copy_(centroids.mean(dim=0))
+        self.centroid_std.copy_(centroids.std(dim=0).clamp_min(1e-3))
+
     def forward(self, centroid: torch.Tensor, joint_history: torch.Tensor) -> torch.Tensor:
         """(batch, m, 6) normalized joints from centroids (batch, 2) and normalized joint
         histories (batch, k, 6), oldest first."""
         present = joint_history[:, -1]
-        visual = self.visual_embedding(centroid)
+        visual = self.visual_embedding((centroid - self.centroid_mean) / self.centroid_std)
         proprioception = self.proprioception_embedding(joint_history.flatten(1))
         displacement = self.control(torch.cat([visual, proprioception], dim=1))
         displacement = displacement.view(-1, self.future_steps, JOINT_COUNT)

@@ -12,6 +12,7 @@ from torch import nn
 from avil_model.bowl_paint import BowlPaint
 from avil_model.colour_jitter import ColourJitter
 from avil_model.config import TrainConfig
+from avil_model.joint_offset import JointOffset
 from avil_model.loop import Stage
 from avil_model.network import ActionHead, SpatialAttention, attention_centroid, images_to_input
 from avil_model.quality import AttentionQuality, attention_quality
@@ -107,7 +108,8 @@ def action_stage(
     device: torch.device,
 ) -> Stage:
     """Stage 2: `trained` (f2-f4, or them under DDP) with MSE of the normalized next m
-    joint vectors, on centroids of the frozen f1 computed once per frame."""
+    joint vectors, on centroids of the frozen f1 computed once per frame (their mean and
+    std standardize f2's input) and joint histories shifted by `JointOffset`."""
     tolerance = config.network.argmax_tolerance
     attention.eval().requires_grad_(False)
     train_centroids = attention_centroid(
@@ -116,15 +118,23 @@ def action_stage(
     validation_centroids = attention_centroid(
         attention_logits(attention, validation.images, device, config.bf16), tolerance
     )
+    head.fit_centroid_scale(train_centroids[train.sample_frames])
     train_joints, validation_joints = train.joints.to(device), validation.joints.to(device)
     std_rad = torch.as_tensor(normalization.std_rad, dtype=torch.float32, device=device)
+    joint_offset = JointOffset(
+        config.stage2_joint_noise_rad,
+        config.stage2_correction_frames,
+        std_rad,
+        config.network.future_steps,
+    )
 
     def batch_loss(indices: torch.Tensor) -> torch.Tensor:
-        predicted = trained(
-            train_centroids[train.sample_frames[indices]],
+        history, target = joint_offset(
             train_joints[train.history_frames[indices]],
+            train_joints[train.action_frames[indices]],
         )
-        return F.mse_loss(predicted, train_joints[train.action_frames[indices]])
+        predicted = trained(train_centroids[train.sample_frames[indices]], history)
+        return F.mse_loss(predicted, target)
 
     @torch.no_grad()
     def validate() -> dict[str, float]:
