@@ -61,3 +61,23 @@ def test_displacements_scale_with_the_per_frame_motion_and_the_steps_ahead() -> 
     predicted = head(torch.rand(1, 2), history)[0]
 
     torch.testing.assert_close(predicted, torch.stack([step_scale, 2 * step_scale]))
+
+
+def test_the_head_sees_the_centroid_standardized_by_the_training_centroids() -> None:
+    head = ActionHead(NETWORK, torch.full((6,), 0.02))
+    centroids = torch.tensor([[0.55, 0.66], [0.57, 0.68], [0.59, 0.64]])
+    history = torch.randn(3, NETWORK.history_steps, 6)
+    before = head(centroids, history)
+
+    head.fit_centroid_scale(centroids)
+
+    torch.testing.assert_close(head.centroid_mean, torch.tensor([0.57, 0.66]))
+    torch.testing.assert_close(head.centroid_std, torch.tensor([0.02, 0.02]))
+    unscaled = ActionHead(NETWORK, torch.full((6,), 0.02))
+    unscaled.load_state_dict(head.state_dict())
+    unscaled.centroid_mean.zero_()
+    unscaled.centroid_std.fill_(1.0)
+    standardized = (centroids - torch.tensor([0.57, 0.66])) / 0.02
+    torch.testing.assert_close(head(centroids, history), unscaled(standardized, history))
+    assert not torch.allclose(head(centroids, history), before)
+    assert {"centroid_mean", "centroid_std"} <= set(head.state_dict())
