@@ -5,7 +5,7 @@ AVIL rollouts of the TG bowl at POSITION (P1) with FOOD (liquid), seeds 1-8, and
 cup body's (x, y) in the world frame whenever it is more than `DOWN_BELOW_RIM_M` below the
 rim. Per trial it prints the bowl's placement jitter (its offset from the nominal position),
 the cup's mean offset from the bowl's centre, the score and the pieces in the spoon; then
-the slope of the cup's x against the bowl's x (1: follows the bowl's placement fully) and,
+the slopes of the cup's x and y against the bowl's (1: follows its placement fully) and,
 last, the mean distance of the cup from the bowl's centre in metres. For scale: the
 expert's drag line runs at most 0.008 m sideways of the centre (`ScoopRanges`), 0.017 m
 either side of it along the drag in TG.
@@ -69,11 +69,18 @@ def main() -> None:
             f"{result.in_spoon} in the spoon",
             flush=True,
         )
-    jitter_x_m = np.array(jitters_m)[:, 0]
-    cup_x_m = jitter_x_m + np.array(offsets_m)[:, 0]
-    print(f"cup x against bowl x: slope {np.polyfit(jitter_x_m, cup_x_m, 1)[0]:.2f}")
+    print_placement_fit(jitters_m, offsets_m, f"TG at {position} with {food}")
+
+
+def print_placement_fit(
+    jitters_m: list[np.ndarray], offsets_m: list[np.ndarray], condition: str
+) -> None:
+    """The slope of the cup's x and y against the bowl's, then, last, the mean distance."""
+    jitters, cups = np.array(jitters_m), np.array(jitters_m) + np.array(offsets_m)
+    slopes = [np.polyfit(jitters[:, axis], cups[:, axis], 1)[0] for axis in (0, 1)]
+    print(f"cup against bowl placement: slope x {slopes[0]:.2f}, y {slopes[1]:.2f}")
     print(
-        f"TG at {position} with {food}: mean cup distance from the bowl's centre while down "
+        f"{condition}: mean cup distance from the bowl's centre while down "
         f"{np.mean(np.linalg.norm(offsets_m, axis=1)):.3f} m"
     )
 
