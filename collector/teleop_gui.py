@@ -108,7 +108,6 @@ def build_gui(
     gui = server.gui
     buttons: dict[Action, viser.GuiButtonHandle] = {}
     camera = gui.add_image(camera_rgb, label="Recorded camera", format="jpeg")
-    status = gui.add_markdown("")
     with gui.add_folder("Episode"):
         for action, label in (
             (Action.TOGGLE_RECORDING, "Start recording"),
@@ -121,6 +120,9 @@ def build_gui(
         score = gui.add_dropdown(
             f"Score [{score_keys}]", tuple(SCORE_CHOICES), initial_value="auto"
         )
+    # Below the episode buttons: the status gains and loses lines (the real-time warning, a
+    # message), and above them it moved Stop under the pointer while Discard took its place.
+    status = gui.add_markdown("")
     with gui.add_folder("Scene"):
         bowl = gui.add_dropdown("Bowl", tuple(BOWLS), initial_value=scene.bowl)
         food = gui.add_dropdown("Food", tuple(FOODS), initial_value=scene.food)

@@ -6,12 +6,13 @@ for one, so the drag uses few events and every wait polls the server for its con
 
 from __future__ import annotations
 
+import re
 from collections.abc import Iterator
 from pathlib import Path
 
 import numpy as np
 import pytest
-from playwright.sync_api import Page
+from playwright.sync_api import FloatRect, Locator, Page
 
 from collector.recording_reader import open_recording
 from collector.recording_verify import verify_recording
@@ -52,6 +53,7 @@ def page() -> Iterator[Page]:
 @pytest.mark.browser
 def test_drag_and_record_from_the_page(server: TeleopServer, page: Page) -> None:
     open_teleop_page(page, server)
+    assert_status_below_episode_buttons(page)
 
     page.keyboard.press("r")  # the shortcut
     wait_for(lambda: server.session.state is EpisodeState.RECORDING, "recording to start")
@@ -88,3 +90,21 @@ def test_drag_and_record_from_the_page(server: TeleopServer, page: Page) -> None
     # centre and the drag only translates), and the arm's joints moved to carry it.
     np.testing.assert_allclose(tip_end_m - tip_start_m, moved_m, atol=0.006)
     assert joints_moved_rad.max() > 0.05
+
+
+def assert_status_below_episode_buttons(page: Page) -> None:
+    """The status gains a line when the simulation falls behind real time or a message
+    comes; below the episode buttons it cannot move them under the pointer (it did, above
+    them: a click meant for Stop recording met Discard)."""
+    names = re.compile(r"^(Start recording|Save|Discard|Re-record) \[")
+    buttons = page.get_by_role("button", name=names)
+    assert buttons.count() == 4
+    status = page.get_by_text("Episode:", exact=True)
+    button_bottom_px = max(box["y"] + box["height"] for box in map(bounding_box, buttons.all()))
+    assert bounding_box(status)["y"] >= button_bottom_px
+
+
+def bounding_box(locator: Locator) -> FloatRect:
+    box = locator.bounding_box()
+    assert box is not None, f"{locator} is not on the page"
+    return box
