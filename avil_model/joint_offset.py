@@ -3,9 +3,9 @@ targets leading back to the demonstration.
 
 Trained on the demonstrations' own states only, the head's one-step predictions were good
 (within 4 mm of the recorded cup heights on a held-out episode) but running on its own
-output it drifted: a small bias per frame, summed over the 60-frame approach, put the cup
-1-3 cm beside the bowl's centre, and since from the second frame on the joints alone tell
-the demonstrations apart, the head had learned to ignore the centroid. Driven without
+output it put the cup 1-3 cm beside the bowl's centre, about the same place wherever the
+bowl stood: from the second frame on the joints alone tell the demonstrations apart (all
+start from one pose), so the head had little use for the centroid. Driven without
 physics from the start pose with the exact box centre (TG at P1, seeds 1-8), its cup
 followed the bowl's sideways placement with slope 0.19 and sat 2.2 cm from its centre.
 
