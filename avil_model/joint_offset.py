@@ -34,6 +34,7 @@ class JointOffset:
         joint_std_rad: torch.Tensor,
         future_steps: int,
     ) -> None:
+        self.enabled = joint_noise_rad > 0.0  # a Python bool: no device sync per batch
         self.noise = joint_noise_rad / joint_std_rad
         steps_ahead = torch.arange(1, future_steps + 1, device=joint_std_rad.device)
         self.decay = torch.exp(-steps_ahead / correction_frames)[None, :, None]
@@ -41,7 +42,7 @@ class JointOffset:
     def __call__(
         self, history: torch.Tensor, target: torch.Tensor
     ) -> tuple[torch.Tensor, torch.Tensor]:
-        if not bool(self.noise.any()):
+        if not self.enabled:
             return history, target
         offset = torch.randn(len(history), 1, history.shape[2], device=history.device)
         offset = offset * self.noise
