@@ -47,7 +47,7 @@ def bowl_centroid_on_table_m(scene: Scene, plane_height_m: float) -> np.ndarray:
     """World (x, y) where the bowl box centroid's camera ray meets the plane z = height."""
     box = bowl_box_px(scene)
     intrinsics = scene.intrinsics
-    u, v = (box.x_min + box.x_max) / 2, (box.y_min + box.y_max) / 2
+    u, v = box.centre_px
     ray_cam = np.array(
         [(u - intrinsics.cx_px) / intrinsics.fx_px, (v - intrinsics.cy_px) / intrinsics.fy_px, 1.0]
     )

@@ -43,9 +43,7 @@ def first_frame_and_centre(scene_config: SceneConfig) -> tuple[np.ndarray, np.nd
         camera.close()
     box = bowl_box_px(scene)
     height_px, width_px = rgb.shape[:2]
-    centre = np.array(
-        [(box.x_min + box.x_max) / 2 / width_px, (box.y_min + box.y_max) / 2 / height_px]
-    )
+    centre = np.array(box.centre_px) / [width_px, height_px]
     return rgb, centre
 
 

@@ -32,10 +32,9 @@ from collector.scene_config import SceneConfig
 
 def box_centre_xy(scene: Scene) -> torch.Tensor:
     """(1, 2) centre of the bowl's exact box in normalized image coordinates."""
-    box, intrinsics = bowl_box_px(scene), scene.intrinsics
-    centre = [(box.x_min + box.x_max) / 2 / intrinsics.width_px,
-              (box.y_min + box.y_max) / 2 / intrinsics.height_px]  # fmt: skip
-    return torch.tensor([centre], dtype=torch.float32)
+    size_px = [scene.intrinsics.width_px, scene.intrinsics.height_px]
+    centre = np.array(bowl_box_px(scene).centre_px) / size_px
+    return torch.tensor(centre[None], dtype=torch.float32)
 
 
 def main() -> None:

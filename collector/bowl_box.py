@@ -28,6 +28,11 @@ class BoxPx:
     y_max: float
 
     @property
+    def centre_px(self) -> tuple[float, float]:
+        """(u, v) of the box's centre in pixels."""
+        return (self.x_min + self.x_max) / 2, (self.y_min + self.y_max) / 2
+
+    @property
     def area_px(self) -> float:
         return max(0.0, self.x_max - self.x_min) * max(0.0, self.y_max - self.y_min)
 
