@@ -61,6 +61,12 @@ def parse_config(argv: Sequence[str] | None = None) -> TrainConfig:
         default=defaults.stage2_correction_frames,
         help="frames over which the stage-2 targets undo that offset (e-folding)",
     )
+    parser.add_argument(
+        "--stage2-slowed-fraction",
+        type=float,
+        default=defaults.stage2_slowed_fraction,
+        help="share of stage-2 joint histories slowed towards a standstill (0: none)",
+    )
     parser.add_argument("--device", default=defaults.device, help="auto, cpu, cuda or cuda:N")
     parser.add_argument("--bf16", action="store_true", help="bfloat16 autocast for f1")
     parser.add_argument(
@@ -102,6 +108,7 @@ def parse_config(argv: Sequence[str] | None = None) -> TrainConfig:
             stage2_lr=args.stage2_lr,
             stage2_joint_noise_rad=args.stage2_joint_noise_rad,
             stage2_correction_frames=args.stage2_correction_frames,
+            stage2_slowed_fraction=args.stage2_slowed_fraction,
             validation_fraction=args.validation_fraction,
             verified_only=args.verified_only,
             augment=not args.no_augment,

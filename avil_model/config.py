@@ -95,6 +95,7 @@ class TrainConfig:
     stage2_lr: float = 1e-4
     stage2_joint_noise_rad: float = 0.02  # std of each sample's random joint offset, per joint
     stage2_correction_frames: float = 5.0  # frames over which the targets undo it (e-folding)
+    stage2_slowed_fraction: float = 0.5  # share of samples whose joint history is slowed
     validation_fraction: float = 0.2  # of the episodes, never of the frames
     verified_only: bool = False  # train stage 1 on verified labels only
     augment: bool = True  # stage 1: each image zoomed about the bowl, its bowl painted, recoloured
@@ -112,6 +113,8 @@ class TrainConfig:
             raise ValueError(f"batch_size must be >= 1, got {self.batch_size}")
         if self.stage2_joint_noise_rad < 0.0 or self.stage2_correction_frames <= 0.0:
             raise ValueError("stage2_joint_noise_rad must be >= 0, stage2_correction_frames > 0")
+        if not 0.0 <= self.stage2_slowed_fraction <= 1.0:
+            raise ValueError("stage2_slowed_fraction must be in [0, 1]")
         if not 0.0 < self.validation_fraction < 1.0:
             raise ValueError("validation_fraction must be in (0, 1)")
 

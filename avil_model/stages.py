@@ -12,6 +12,7 @@ from torch import nn
 from avil_model.bowl_paint import BowlPaint
 from avil_model.colour_jitter import ColourJitter
 from avil_model.config import TrainConfig
+from avil_model.history_slowdown import HistorySlowdown
 from avil_model.joint_offset import JointOffset
 from avil_model.loop import Stage
 from avil_model.network import ActionHead, SpatialAttention, attention_centroid, images_to_input
@@ -109,7 +110,8 @@ def action_stage(
 ) -> Stage:
     """Stage 2: `trained` (f2-f4, or them under DDP) with MSE of the normalized next m
     joint vectors, on centroids of the frozen f1 computed once per frame (their mean and
-    std standardize f2's input) and joint histories shifted by `JointOffset`."""
+    std standardize f2's input) and joint histories slowed by `HistorySlowdown` and
+    shifted by `JointOffset`."""
     tolerance = config.network.argmax_tolerance
     attention.eval().requires_grad_(False)
     train_centroids = attention_centroid(
@@ -127,10 +129,11 @@ def action_stage(
         std_rad,
         config.network.future_steps,
     )
+    slowdown = HistorySlowdown(config.stage2_slowed_fraction)
 
     def batch_loss(indices: torch.Tensor) -> torch.Tensor:
         history, target = joint_offset(
-            train_joints[train.history_frames[indices]],
+            slowdown(train_joints[train.history_frames[indices]]),
             train_joints[train.action_frames[indices]],
         )
         predicted = trained(train_centroids[train.sample_frames[indices]], history)
