@@ -2,6 +2,7 @@
 
 avil-train recordings/ --output runs/tg --bowl TG --food granular
 avil-train recordings/ --output runs/tg --bowl TG --food granular --resume
+avil-train recordings/ --output runs/head --bowl TG --food granular --stage1-from runs/tg/checkpoint
 torchrun --standalone --nproc_per_node 2 -m avil_model.cli recordings/ --output runs/ddp
 """
 
@@ -87,6 +88,12 @@ def parse_config(argv: Sequence[str] | None = None) -> TrainConfig:
     parser.add_argument("--seed", type=int, default=defaults.seed)
     parser.add_argument("--checkpoint-every-steps", type=int, default=0)
     parser.add_argument("--resume", action="store_true", help="continue the run in --output")
+    parser.add_argument(
+        "--stage1-from",
+        type=Path,
+        help="take f1 from this checkpoint (e.g. runs/tg/checkpoint, trained on the same "
+        "episodes) and train stage 2 only",
+    )
     args = parser.parse_args(argv)
     try:
         width_px, height_px = (int(value) for value in args.resolution.lower().split("x"))
@@ -118,6 +125,7 @@ def parse_config(argv: Sequence[str] | None = None) -> TrainConfig:
             threads=args.threads,
             checkpoint_every_steps=args.checkpoint_every_steps,
             resume=args.resume,
+            stage1_from=args.stage1_from,
         )
     except (TypeError, ValueError) as error:
         parser.error(str(error))

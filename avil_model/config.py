@@ -105,6 +105,9 @@ class TrainConfig:
     threads: int | None = None  # torch CPU threads; None: distributed.default_threads
     checkpoint_every_steps: int = 0  # also checkpoint mid-epoch; 0: at epoch ends only
     resume: bool = False  # continue the run in `output` from its last checkpoint
+    # Take f1 from this checkpoint folder (another run's, on the same episodes) and train
+    # stage 2 only: a sweep over the head's settings on one attention network.
+    stage1_from: Path | None = None
 
     def __post_init__(self) -> None:
         if self.stage1_epochs < 1 or self.stage2_epochs < 1:
@@ -122,4 +125,5 @@ class TrainConfig:
         values = dataclasses.asdict(self)
         values["recordings"] = str(self.recordings)
         values["output"] = str(self.output)
+        values["stage1_from"] = None if self.stage1_from is None else str(self.stage1_from)
         return values

@@ -6,7 +6,8 @@
 The run folder gets config.json, the checkpoint (see `avil_model.checkpoint`), metrics.csv,
 loss_curves.png, attention_overlays.png and attention_quality.json. With `resume`, a killed
 run continues from its last checkpoint and, on CPU, reproduces the losses of an
-uninterrupted run.
+uninterrupted run. With `stage1_from`, f1 comes from another run's checkpoint (trained on
+the same episodes) and only stage 2 trains: a sweep over the head on one f1.
 """
 
 from __future__ import annotations
@@ -47,6 +48,8 @@ from avil_model.trained_conditions import TRAINED_CONDITIONS_KEY, conditions_of
 from collector import contract
 
 QUALITY_JSON = "attention_quality.json"
+ATTENTION_PREFIX = "attention."  # f1's keys in AvilNetwork's state dict
+F1_SHAPE_KEYS = ("image_width_px", "image_height_px", "conv_widths", "attention_kernel_px")
 OVERLAY_FRAMES = 8
 
 
@@ -95,6 +98,9 @@ class _Run:
         position, tally, state_tensors, state = Position(1, 0, 0), EpochTally(), {}, {}
         if self.resume_from is not None:
             position, tally, state_tensors, state = self._load(self.resume_from)
+        elif self.config.stage1_from is not None:
+            self._take_attention(self.config.stage1_from)
+            position = Position(2, 0, 0)
         if position.stage == 1:
             attention = self.model.attention
             optimizer = torch.optim.Adam(attention.parameters(), lr=self.config.stage1_lr)
@@ -239,6 +245,40 @@ class _Run:
         restore_rng(state_tensors)
         self.rows = state["rows"]
         return Position(**state["position"]), EpochTally(**state["tally"]), state_tensors, state
+
+    def _take_attention(self, checkpoint: Path) -> None:
+        """f1's weights from another run's checkpoint, which must have finished stage 1,
+        have f1's shape and have been trained on this run's training episodes (else its
+        validation is not held out)."""
+        weights, sidecar = read_model(checkpoint)
+        progress = sidecar["progress"]
+        if progress["stage"] == 1 and progress["epoch"] < progress["stage1_epochs"]:
+            raise TrainingInputError(
+                f"{checkpoint}: its stage 1 stopped at epoch {progress['epoch']} of "
+                f"{progress['stage1_epochs']}; finish that run with --resume first"
+            )
+        ours = json.loads(json.dumps(self._sidecar(Position(1, 0, 0))))
+        differing = [
+            key for key in F1_SHAPE_KEYS if sidecar["network"].get(key) != ours["network"][key]
+        ]
+        if differing:
+            raise TrainingInputError(
+                f"{checkpoint}: its f1 has another {', '.join(differing)} than this run; give "
+                "the --resolution and --widths it was trained with"
+            )
+        if sidecar["episodes"] != ours["episodes"]:
+            raise TrainingInputError(
+                f"{checkpoint}: its f1 was trained and validated on other episodes than this "
+                "run's; give the recordings, conditions, --seed and --validation-fraction it "
+                "was trained with"
+            )
+        self.model.attention.load_state_dict(
+            {
+                key.removeprefix(ATTENTION_PREFIX): value
+                for key, value in weights.items()
+                if key.startswith(ATTENTION_PREFIX)
+            }
+        )
 
     def _finish(self) -> RunResult:
         logits, centroids, quality = validation_attention(

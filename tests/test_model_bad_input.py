@@ -3,6 +3,7 @@ exit code 2, no traceback; pickle checkpoints are refused without being unpickle
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import pickle
 import shutil
@@ -15,11 +16,11 @@ from foxglove_schemas_protobuf.JointState_pb2 import JointState
 from foxglove_schemas_protobuf.JointStates_pb2 import JointStates
 
 from avil_model import cli
-from avil_model.errors import CheckpointError
+from avil_model.errors import CheckpointError, TrainingInputError
 from avil_model.policy import load_policy
 from avil_model.train import train
 from collector import recording_messages
-from tests.model_helpers import tiny_config, write_labeled_recordings
+from tests.model_helpers import TINY_NETWORK, tiny_config, write_labeled_recordings
 
 TINY_OPTIONS = ["--resolution", "32x24", "--widths", "8,8,8,8", "--device", "cpu", "--epochs", "1"]
 
@@ -102,6 +103,26 @@ def test_an_existing_run_needs_resume_with_the_same_options(
     assert "already holds a run; pass --resume" in line
     line = run_cli(capsys, str(recordings), "--output", str(run), "--resume", "--seed", "5")
     assert "--resume with different" in line and "seed" in line
+
+
+def test_stage1_from_a_checkpoint_of_another_shape_or_other_episodes(
+    trained: tuple[Path, Path], tmp_path: Path
+) -> None:
+    recordings, run = trained
+    wider = dataclasses.replace(TINY_NETWORK, conv_widths=(8, 8, 8, 16))
+    with pytest.raises(TrainingInputError, match="its f1 has another conv_widths than this run"):
+        train(
+            tiny_config(recordings, tmp_path / "a", network=wider, stage1_from=run / "checkpoint")
+        )
+    with pytest.raises(TrainingInputError, match="trained and validated on other episodes"):
+        train(tiny_config(recordings, tmp_path / "b", seed=1, stage1_from=run / "checkpoint"))
+    with pytest.raises(TrainingInputError, match="no such checkpoint folder"):
+        train(tiny_config(recordings, tmp_path / "c", stage1_from=tmp_path / "nowhere"))
+    unfinished = copy_checkpoint(run, tmp_path / "unfinished")
+    progress = json.loads((unfinished / "model.json").read_text())["progress"]
+    edit_sidecar(unfinished, "progress", {**progress, "stage": 1, "epoch": 0})
+    with pytest.raises(TrainingInputError, match="stage 1 stopped at epoch 0 of 1; finish"):
+        train(tiny_config(recordings, tmp_path / "d", stage1_from=unfinished))
 
 
 def copy_checkpoint(run: Path, destination: Path) -> Path:

@@ -10,6 +10,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+import torch
 from safetensors.torch import load_file
 
 from avil_model import cli
@@ -21,22 +22,22 @@ from tests.model_helpers import write_labeled_recordings
 PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
 
 
+OPTIONS = [
+    "--resolution", "32x24", "--widths", "8,8,8,8",
+    "--stage1-lr", "1e-2", "--stage2-lr", "1e-3",
+    "--validation-fraction", "0.25", "--device", "cpu", "--threads", "1",
+    "--bowl", "TG", "--food", "granular",
+]  # fmt: skip
+
+
 @pytest.fixture(scope="module")
 def run(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, Path]:
     root = tmp_path_factory.mktemp("training")
     recordings = root / "recordings"
     write_labeled_recordings(recordings, episodes=8, frames=24)
     output = root / "run"
-    code = cli.main(
-        [
-            str(recordings), "--output", str(output),
-            "--stage1-epochs", "12", "--stage2-epochs", "8",
-            "--resolution", "32x24", "--widths", "8,8,8,8",
-            "--stage1-lr", "1e-2", "--stage2-lr", "1e-3",
-            "--validation-fraction", "0.25", "--device", "cpu", "--threads", "1",
-            "--bowl", "TG", "--food", "granular",
-        ]
-    )  # fmt: skip
+    stages = ["--stage1-epochs", "12", "--stage2-epochs", "8"]
+    code = cli.main([str(recordings), "--output", str(output), *stages, *OPTIONS])
     assert code == 0
     return recordings, output
 
@@ -121,3 +122,22 @@ def test_policy_predicts_the_next_m_joint_vectors(run: tuple[Path, Path]) -> Non
     assert np.sqrt(np.mean(np.square(errors_rad))) < 0.1
     with pytest.raises(ValueError, match="joint history"):
         policy.predict(np.zeros((48, 64, 3), np.uint8), np.zeros((5, 6)))
+
+
+def test_stage2_alone_on_the_f1_of_another_run(run: tuple[Path, Path], tmp_path: Path) -> None:
+    recordings, output = run
+    head_run = tmp_path / "head"
+    head_only = ["--stage2-epochs", "3", "--stage1-from", str(output / "checkpoint")]
+    code = cli.main([str(recordings), "--output", str(head_run), *head_only, *OPTIONS])
+    assert code == 0
+    rows = metric_rows(head_run)
+    assert [(row["stage"], int(row["epoch"])) for row in rows] == [("2", e) for e in range(4)]
+    assert float(rows[-1]["val_loss"]) < float(rows[0]["val_loss"])
+    source = load_file(output / "checkpoint" / "model.safetensors")
+    taken = load_file(head_run / "checkpoint" / "model.safetensors")
+    attention_keys = [key for key in source if key.startswith("attention.")]
+    assert attention_keys and all(torch.equal(taken[k], source[k]) for k in attention_keys)
+    assert not torch.equal(taken["head.control.0.weight"], source["head.control.0.weight"])
+    config = json.loads((head_run / "config.json").read_text())
+    assert config["stage1_from"] == str(output / "checkpoint")
+    assert json.loads((head_run / "checkpoint" / "model.json").read_text())["progress"]["complete"]
