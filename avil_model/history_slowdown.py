@@ -14,7 +14,12 @@ Here a share of the samples get their history contracted towards its present joi
 by a random factor in [0, 1) (0: standing still at the present, 1 would be the
 demonstration's own motion); their targets are the demonstration's. The present is kept,
 so where the cup is stays exact; what the head learns is to go on with the scoop from
-where it stands, however slowly it got there.
+where it stands, however slowly it got there. Measured: stage 2 retrained so on that run's
+f1, 8 of 60 trials on the plastic bowls (granular and liquid at P1 and P3) sat until the
+timeout instead of 19, at the same mean success; the next full pipeline (the same f1) had
+40 of 180: TG, PM and PS at P3 went on with the scoop, but PS at P1 and PL at P3 now stalled
+or wandered. It cures the stall where the demonstrations move, not where they stand still
+(the expert's waypoints bring the cup to rest between descent and drag).
 """
 
 from __future__ import annotations
