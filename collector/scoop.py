@@ -8,7 +8,7 @@ Each segment's move is eased and starts before the previous one has ended, so th
 never rests between waypoints. Demonstrations that came to rest at the bottom of the
 descent taught the policy a standstill there: on the 12 cm bowl at P1 (traced) its cup
 crept towards that point and never started the drag. Without the overlap 40 of the
-pipeline's 180 AVIL trials ran to the timeout, with it 9.
+pipeline's 180 AVIL trials ran to the timeout, with it 8.
 
 Frames: the drag direction `d` is horizontal, from the bowl centre towards the robot base;
 a cup pitch p (rad, positive tip-down) gives the cup frame y = cos p d - sin p z_world and
