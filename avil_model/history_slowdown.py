@@ -18,8 +18,9 @@ where it stands, however slowly it got there. Measured: stage 2 retrained so on 
 f1, 8 of 60 trials on the plastic bowls (granular and liquid at P1 and P3) sat until the
 timeout instead of 19, at the same mean success; the next full pipeline (the same f1) had
 40 of 180: TG, PM and PS at P3 went on with the scoop, but PS at P1 and PL at P3 now stalled
-or wandered. It cures the stall where the demonstrations move, not where they stand still
-(the expert's waypoints bring the cup to rest between descent and drag).
+or wandered. It cures the stall where the demonstrations move, not where they stand still (the
+expert's waypoints then brought the cup to rest between descent and drag; since
+`collector.scoop` overlaps its segments they no longer do, and 8 of 180 trials stall).
 """
 
 from __future__ import annotations
