@@ -19,7 +19,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-JOINT_COUNT = 6  # UR5e joints, collector.contract.JOINT_NAMES order
+JOINT_COUNT = 6  # UR5e joints, collector.recording.contract.JOINT_NAMES order
 
 
 @dataclass(frozen=True)
@@ -65,7 +65,7 @@ class NetworkConfig:
 class ConditionFilter:
     """Which recordings to train on, by their scene conditions; empty means any."""
 
-    bowls: tuple[str, ...] = ()  # e.g. ("TG",), collector.conditions.BOWLS names
+    bowls: tuple[str, ...] = ()  # e.g. ("TG",), collector.sim.conditions.BOWLS names
     foods: tuple[str, ...] = ()  # e.g. ("granular",)
     positions: tuple[str, ...] = ()  # e.g. ("P1", "P2")
 

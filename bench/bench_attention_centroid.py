@@ -17,14 +17,14 @@ from pathlib import Path
 import numpy as np
 import torch
 
-from avil_model.network import attention_centroid
-from avil_model.policy import load_policy
-from collector.bowl_box import bowl_box_px
-from collector.conditions import BOWLS, FOODS
-from collector.render import SceneCamera
-from collector.scene import build_scene
-from collector.scene_config import SceneConfig
-from collector.sim import FeedingSim
+from avil_model.network.avil_network import attention_centroid
+from avil_model.network.inference import load_policy
+from collector.sim.bowl_box import bowl_box_px
+from collector.sim.conditions import BOWLS, FOODS
+from collector.sim.feeding_sim import FeedingSim
+from collector.sim.render import SceneCamera
+from collector.sim.scene import build_scene
+from collector.sim.scene_config import SceneConfig
 
 TOLERANCES = (0.01, 0.05, 0.1, 0.2, 0.3, 0.5)
 POSITIONS = ("P1", "P2", "P3")

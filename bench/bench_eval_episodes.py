@@ -15,8 +15,8 @@ import tempfile
 import time
 from pathlib import Path
 
-from avil_model.evaluation import EvaluationConfig, run_evaluation
-from avil_model.evaluation_grid import GridSpec, build_grid
+from avil_model.evaluation.grid import GridSpec, build_grid
+from avil_model.evaluation.runner import EvaluationConfig, run_evaluation
 
 
 def episodes_per_minute(workers: int, checkpoint: Path | None) -> float:

@@ -14,7 +14,7 @@ import tempfile
 import time
 from pathlib import Path
 
-from collector.demos import DemosConfig, make_demos
+from collector.expert.demos import DemosConfig, make_demos
 
 
 def main() -> None:

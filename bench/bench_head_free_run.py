@@ -20,14 +20,14 @@ import numpy as np
 import torch
 from bench_rollout_bowl_offset import DOWN_BELOW_RIM_M, SEEDS, print_placement_fit
 
-from avil_model.policy import load_policy
-from avil_model.rollout import RolloutConfig
-from collector.bowl import rim_height_m
-from collector.bowl_box import bowl_box_px
-from collector.conditions import POSITIONS_M
-from collector.robot import START_QPOS_RAD
-from collector.scene import Scene, build_scene
-from collector.scene_config import SceneConfig
+from avil_model.evaluation.rollout import RolloutConfig
+from avil_model.network.inference import load_policy
+from collector.sim.bowl import rim_height_m
+from collector.sim.bowl_box import bowl_box_px
+from collector.sim.conditions import POSITIONS_M
+from collector.sim.robot import START_QPOS_RAD
+from collector.sim.scene import Scene, build_scene
+from collector.sim.scene_config import SceneConfig
 
 
 def box_centre_xy(scene: Scene) -> torch.Tensor:

@@ -18,7 +18,7 @@ from pathlib import Path
 import numpy as np
 from recording_bench_episode import CAMERA_HZ, write_episode
 
-from collector.recording_reader import open_recording
+from collector.recording.reader import open_recording
 
 
 def main() -> None:

@@ -9,10 +9,10 @@ from __future__ import annotations
 import time
 
 import collector  # noqa: F401  (picks the offscreen GL backend)
-from collector.render import SceneCamera
-from collector.scene import build_scene
-from collector.scene_config import CameraConfig, SceneConfig
-from collector.sim import FeedingSim
+from collector.sim.feeding_sim import FeedingSim
+from collector.sim.render import SceneCamera
+from collector.sim.scene import build_scene
+from collector.sim.scene_config import CameraConfig, SceneConfig
 
 RESOLUTIONS_PX = ((160, 120), (320, 240), (640, 480))
 FRAMES = 120

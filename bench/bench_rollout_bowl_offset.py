@@ -18,13 +18,13 @@ from pathlib import Path
 
 import numpy as np
 
-from avil_model.avil_rollout_policy import AvilRolloutPolicy
-from avil_model.rollout import Observation, run_rollout
-from collector.bowl import rim_height_m
-from collector.conditions import POSITIONS_M
-from collector.scene import build_scene
-from collector.scene_config import SceneConfig
-from collector.sim import FeedingSim
+from avil_model.evaluation.avil_rollout_policy import AvilRolloutPolicy
+from avil_model.evaluation.rollout import Observation, run_rollout
+from collector.sim.bowl import rim_height_m
+from collector.sim.conditions import POSITIONS_M
+from collector.sim.feeding_sim import FeedingSim
+from collector.sim.scene import build_scene
+from collector.sim.scene_config import SceneConfig
 
 SEEDS = range(1, 9)
 DOWN_BELOW_RIM_M = 0.02

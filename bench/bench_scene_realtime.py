@@ -11,13 +11,13 @@ from __future__ import annotations
 import time
 
 import collector  # noqa: F401  (picks the offscreen GL backend)
-from collector.camera_worker import CameraWorker
-from collector.conditions import FOODS
-from collector.ik import SpoonIK
-from collector.scene import build_scene
-from collector.scene_config import SceneConfig
-from collector.scoop import run_scoop
-from collector.sim import FeedingSim
+from collector.expert.scoop import run_scoop
+from collector.sim.camera_worker import CameraWorker
+from collector.sim.conditions import FOODS
+from collector.sim.feeding_sim import FeedingSim
+from collector.sim.ik import SpoonIK
+from collector.sim.scene import build_scene
+from collector.sim.scene_config import SceneConfig
 
 CAMERA_HZ = 30.0
 

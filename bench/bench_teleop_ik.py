@@ -15,10 +15,10 @@ import time
 import numpy as np
 
 import collector  # noqa: F401  (picks the offscreen GL backend)
-from collector.ik import SpoonIK
-from collector.robot import START_QPOS_RAD
-from collector.scoop import cup_rotation
-from collector.teleop_limits import WorkspaceLimits, clamp_position, step_towards
+from collector.expert.scoop import cup_rotation
+from collector.sim.ik import SpoonIK
+from collector.sim.robot import START_QPOS_RAD
+from collector.teleop.limits import WorkspaceLimits, clamp_position, step_towards
 
 DT_S = 1.0 / 60.0
 

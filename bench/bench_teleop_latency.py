@@ -20,8 +20,8 @@ from pathlib import Path
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # the tests' page helpers
 
 import collector  # noqa: F401  (picks the offscreen GL backend)
-from collector.teleop_server import TeleopServer, TeleopServerConfig
-from collector.teleop_session import SessionConfig
+from collector.teleop.server import TeleopServer, TeleopServerConfig
+from collector.teleop.session import SessionConfig
 from tests.teleop_browser_helpers import (
     chromium_page,
     drag_gizmo_x_arrow,

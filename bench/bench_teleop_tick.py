@@ -17,10 +17,10 @@ import time
 from pathlib import Path
 
 import collector  # noqa: F401  (picks the offscreen GL backend)
-from collector.teleop_gui import Action
-from collector.teleop_latency import LatencyLog
-from collector.teleop_server import TeleopServer, TeleopServerConfig
-from collector.teleop_session import SessionConfig
+from collector.teleop.gui import Action
+from collector.teleop.latency import LatencyLog
+from collector.teleop.server import TeleopServer, TeleopServerConfig
+from collector.teleop.session import SessionConfig
 
 
 def measure(server: TeleopServer, seconds: float, label: str) -> list[float]:

@@ -17,9 +17,9 @@ import numpy as np
 import torch
 from train_bench_setup import add_network_arguments, network_from
 
-from avil_model.network import AvilNetwork
-from avil_model.policy import Policy
-from avil_model.samples import JointNormalization
+from avil_model.data.samples import JointNormalization
+from avil_model.network.avil_network import AvilNetwork
+from avil_model.network.inference import Policy
 
 
 def main() -> None:

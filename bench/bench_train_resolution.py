@@ -4,7 +4,7 @@ defaults (96x72, 16-16-16-16) and the paper-schedule minutes each choice implies
     .venv/bin/python bench/bench_train_resolution.py [--threads 2] [--batches 60]
 
 Each setting trains `--batches` batches of 8 (f1 forward + BCE + backward + Adam, through
-`avil_model.stages.attention_stage`) after 5 warm-up batches.
+`avil_model.training.stages.attention_stage`) after 5 warm-up batches.
 """
 
 from __future__ import annotations
@@ -17,8 +17,8 @@ import torch
 from train_bench_setup import PAPER_EPOCHS, PAPER_LABELED_FRAMES, paper_splits
 
 from avil_model.config import NetworkConfig, TrainConfig
-from avil_model.network import AvilNetwork
-from avil_model.stages import attention_stage
+from avil_model.network.avil_network import AvilNetwork
+from avil_model.training.stages import attention_stage
 
 SETTINGS = (
     ((64, 48), (16, 16, 16, 16)),

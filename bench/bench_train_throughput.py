@@ -3,7 +3,7 @@
     .venv/bin/python bench/bench_train_throughput.py [--resolution 96x72] [--widths 16,16,16,16]
         [--threads 2] [--bf16] [--frames 1304]
 
-Runs one epoch of each stage through `avil_model.loop.run_stage` (batch 8, Adam, the
+Runs one epoch of each stage through `avil_model.training.loop.run_stage` (batch 8, Adam, the
 cosine schedule) on `--frames` labeled training frames in memory; the images are random,
 since speed does not depend on their content. Benchmark on an otherwise idle machine.
 """

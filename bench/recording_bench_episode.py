@@ -13,12 +13,12 @@ from pathlib import Path
 
 import numpy as np
 
-from collector.bowl_box import BoxPx
-from collector.camera import CameraIntrinsics
-from collector.food_state import FoodState
-from collector.recording_types import SpoonTipPose
-from collector.recording_writer import EpisodeWriter, EpisodeWriterConfig
-from collector.scene_config import CameraConfig, SceneConfig
+from collector.recording.types import SpoonTipPose
+from collector.recording.writer import EpisodeWriter, EpisodeWriterConfig
+from collector.sim.bowl_box import BoxPx
+from collector.sim.camera import CameraIntrinsics
+from collector.sim.food_state import FoodState
+from collector.sim.scene_config import CameraConfig, SceneConfig
 
 CAMERA_HZ = 30.0
 NOISE_SIGMA_BY_WIDTH_PX = {320: 5.5, 640: 4.0}

@@ -1,7 +1,8 @@
 """Shared setup of the training benchmarks: the paper's data size in memory, the real stages.
 
 Images are random (speed does not depend on their content), every frame is labeled with a
-box mask, and the stages are `avil_model.stages`' own, timed through `avil_model.loop`.
+box mask, and the stages are `avil_model.training.stages`' own, timed through
+`avil_model.training.loop`.
 """
 
 from __future__ import annotations
@@ -16,13 +17,13 @@ import torch
 from torch.utils.flop_counter import FlopCounterMode
 
 from avil_model.config import NetworkConfig, TrainConfig
-from avil_model.distributed import Processes
-from avil_model.episodes import Episode
-from avil_model.loop import EpochTally, Stage, run_stage
-from avil_model.network import AvilNetwork, images_to_input
-from avil_model.samples import JointNormalization, SplitSamples, build_split
-from avil_model.stages import action_stage, attention_stage
-from avil_model.train_state import Position
+from avil_model.data.episodes import Episode
+from avil_model.data.samples import JointNormalization, SplitSamples, build_split
+from avil_model.network.avil_network import AvilNetwork, images_to_input
+from avil_model.training.distributed import Processes
+from avil_model.training.loop import EpochTally, Stage, run_stage
+from avil_model.training.stages import action_stage, attention_stage
+from avil_model.training.train_state import Position
 
 PAPER_LABELED_FRAMES = 1304  # "In total, we generate 1304 masks"
 PAPER_EPOCHS = 200  # per stage

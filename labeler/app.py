@@ -15,9 +15,9 @@ import cv2
 from fastapi import FastAPI, HTTPException, Request
 from fastapi.responses import JSONResponse, Response
 
-from collector.recording_catalog import list_recordings
-from collector.recording_types import RecordingError
-from collector.recovery import looks_recoverable, recover_damaged
+from collector.recording.catalog import list_recordings
+from collector.recording.recovery import looks_recoverable, recover_damaged
+from collector.recording.types import RecordingError
 from labeler.annotation import class_name_problem
 from labeler.api_models import (
     ClassesBody,

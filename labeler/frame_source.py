@@ -12,7 +12,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import TypeVar
 
-from collector.recording_reader import Recording, open_recording
+from collector.recording.reader import Recording, open_recording
 
 _Result = TypeVar("_Result")
 

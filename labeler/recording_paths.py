@@ -10,7 +10,7 @@ from __future__ import annotations
 import re
 from pathlib import Path, PurePosixPath
 
-from collector import contract
+from collector.recording import contract
 
 _FRAME_IMAGE_NAME = re.compile(r"(?P<stem>.+)_(?P<index>\d{6,})\.(?:jpg|jpeg|png)", re.IGNORECASE)
 

@@ -12,7 +12,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass, replace
 from pathlib import Path
 
-from collector.recording_types import RecordingError
+from collector.recording.types import RecordingError
 from labeler.annotation import BoxSource, FrameAnnotation, LabeledBox, box_problem
 from labeler.frame_source import FrameSource
 from labeler.recording_paths import (

@@ -9,14 +9,15 @@ import numpy as np
 from mcap.writer import Writer as McapWriter
 from mcap_protobuf.schema import register_schema
 
-from collector import contract, recording_messages
-from collector.bowl_box import BoxPx
-from collector.camera import CameraIntrinsics
-from collector.food_state import FoodState
-from collector.recording_metadata import EpisodeInfo, start_records
-from collector.recording_types import Outcome, SpoonTipPose
-from collector.recording_writer import EpisodeWriter, EpisodeWriterConfig
-from collector.scene_config import SceneConfig
+from collector.recording import contract
+from collector.recording import messages as recording_messages
+from collector.recording.metadata import EpisodeInfo, start_records
+from collector.recording.types import Outcome, SpoonTipPose
+from collector.recording.writer import EpisodeWriter, EpisodeWriterConfig
+from collector.sim.bowl_box import BoxPx
+from collector.sim.camera import CameraIntrinsics
+from collector.sim.food_state import FoodState
+from collector.sim.scene_config import SceneConfig
 
 CAMERA_HZ = 30.0
 LOG_TIME_START_NS = 1_700_000_000_000_000_000

@@ -14,8 +14,8 @@ from pathlib import Path
 import numpy as np
 from playwright.sync_api import Page
 
-from collector.teleop_limits import quat_to_rotation
-from collector.teleop_server import TeleopServer
+from collector.teleop.limits import quat_to_rotation
+from collector.teleop.server import TeleopServer
 from tests.chromium import chromium_context
 
 

@@ -1,0 +1,48 @@
+"""Stage 2's cure for the copycat stall: some samples' joint histories slowed, down to a
+standstill, their targets kept.
+
+The head reads the last k joint vectors, so it sees the joints' recent motion, and in the
+demonstrations the next frame's motion is almost the last one's: the head learned to
+continue whatever motion the history shows (the copycat problem of behavioural cloning
+with observation histories, Wen et al. 2020). When the cup met more resistance than in
+the demonstrations (the wall of a smaller bowl, a thicker food) the arm slowed, the head
+continued the slower motion, and at a standstill it predicted a standstill: in the
+pipeline's evaluation 39 of 180 AVIL trials sat in the bowl, most with food in the spoon,
+until the 20 s timeout.
+
+Here a share of the samples get their history contracted towards its present joint vector
+by a random factor in [0, 1) (0: standing still at the present, 1 would be the
+demonstration's own motion); their targets are the demonstration's. The present is kept,
+so where the cup is stays exact; what the head learns is to go on with the scoop from
+where it stands, however slowly it got there. Measured: stage 2 retrained so on that run's
+f1, 8 of 60 trials on the plastic bowls (granular and liquid at P1 and P3) sat until the
+timeout instead of 19, at the same mean success; the next full pipeline (the same f1) had
+40 of 180: TG, PM and PS at P3 went on with the scoop, but PS at P1 and PL at P3 now stalled
+or wandered. It cures the stall where the demonstrations move, not where they stand still (the
+expert's waypoints then brought the cup to rest between descent and drag; since
+`collector.expert.scoop` overlaps its segments they no longer do, and 8 of 180 trials stall).
+"""
+
+from __future__ import annotations
+
+import torch
+
+
+class HistorySlowdown:
+    """Slows normalized joint histories (batch, k, 6) towards their last vector, a
+    `fraction` of the samples each by one factor; draws from torch's global RNG (a resumed
+    run repeats it), nothing when the fraction is 0."""
+
+    def __init__(self, fraction: float) -> None:
+        self.fraction = fraction
+        self.enabled = fraction > 0.0  # a Python bool: no device sync per batch
+
+    def __call__(self, history: torch.Tensor) -> torch.Tensor:
+        if not self.enabled:
+            return history
+        batch = len(history)
+        slowed = torch.rand(batch, device=history.device) < self.fraction
+        factor = torch.rand(batch, device=history.device)
+        keep = torch.where(slowed, factor, 1.0)[:, None, None]
+        present = history[:, -1:]
+        return present + (history - present) * keep

@@ -1,0 +1,149 @@
+"""Training samples: episodes split by episode, joint normalization, stage-1 and stage-2 sets.
+
+A stage-2 sample at frame t of an episode is (image t, joints t-k+1..t, joints t+1..t+m);
+at an episode's start the history repeats the first joint vector, and frames without m
+future steps are no targets. Frames before the arm first moves are no samples either: a
+recording that starts still (the expert's settle, a teleoperator reaching for the mouse)
+would teach the policy that the start pose is a place to wait, and a policy that waits
+there never leaves. A stage-1 sample is a labeled frame and its mask.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import torch
+
+from avil_model.config import NetworkConfig
+from avil_model.data.episodes import Episode
+from avil_model.errors import TrainingInputError
+
+MIN_JOINT_STD_RAD = 1e-3  # a joint that never moves is scaled as if it moved this much
+MIN_STEP_STD_RAD = 1e-4  # the same floor for one frame's displacement
+STILL_STEP_RAD = 1e-4  # a frame-to-frame change below this on every joint is standing still
+
+
+@dataclass(frozen=True)
+class JointNormalization:
+    """Per-joint mean and standard deviation of the training split's joint positions, and
+    the standard deviation of one frame's displacement p_t+1 - p_t, in rad."""
+
+    mean_rad: np.ndarray  # (6,)
+    std_rad: np.ndarray  # (6,)
+    step_std_rad: np.ndarray  # (6,)
+
+    @classmethod
+    def fit(cls, episodes_joints_rad: list[np.ndarray]) -> JointNormalization:
+        """From the (frames, 6) joint positions of each training episode."""
+        joints_rad = np.concatenate(episodes_joints_rad)
+        steps_rad = np.concatenate([np.diff(joints, axis=0) for joints in episodes_joints_rad])
+        return cls(
+            joints_rad.mean(axis=0),
+            np.maximum(joints_rad.std(axis=0), MIN_JOINT_STD_RAD),
+            np.maximum(steps_rad.std(axis=0), MIN_STEP_STD_RAD),
+        )
+
+    @property
+    def step_scale(self) -> np.ndarray:
+        """(6,) one frame's displacement std in normalized units: the action head's scale."""
+        return self.step_std_rad / self.std_rad
+
+    def normalize(self, joints_rad: np.ndarray) -> np.ndarray:
+        return (joints_rad - self.mean_rad) / self.std_rad
+
+    def denormalize(self, joints: torch.Tensor) -> torch.Tensor:
+        """Normalized joints (..., 6) back to rad."""
+        mean_rad = torch.as_tensor(self.mean_rad, dtype=joints.dtype, device=joints.device)
+        std_rad = torch.as_tensor(self.std_rad, dtype=joints.dtype, device=joints.device)
+        return joints * std_rad + mean_rad
+
+    def to_dict(self) -> dict[str, list[float]]:
+        return {
+            "mean_rad": self.mean_rad.tolist(),
+            "std_rad": self.std_rad.tolist(),
+            "step_std_rad": self.step_std_rad.tolist(),
+        }
+
+    @classmethod
+    def from_dict(cls, values: dict[str, list[float]]) -> JointNormalization:
+        return cls(
+            np.asarray(values["mean_rad"]),
+            np.asarray(values["std_rad"]),
+            np.asarray(values["step_std_rad"]),
+        )
+
+
+@dataclass(frozen=True)
+class SplitSamples:
+    """The frames of one split (train or validation) and the samples over them."""
+
+    images: torch.Tensor  # (frames, 3, H, W) uint8
+    joints: torch.Tensor  # (frames, 6) float32, normalized
+    sample_frames: torch.Tensor  # (samples,) frame of each stage-2 sample
+    history_frames: torch.Tensor  # (samples, k) frames of the state, oldest first
+    action_frames: torch.Tensor  # (samples, m) frames of the action
+    labeled_frames: torch.Tensor  # (labeled,) frames with a mask
+    masks: torch.Tensor  # (labeled, 1, H, W) uint8
+    boxes_norm: list[np.ndarray]  # per labeled frame, (boxes, 4) normalized
+    episode_names: tuple[str, ...]
+
+
+def split_episodes(
+    episodes: list[Episode], validation_fraction: float, seed: int
+) -> tuple[list[Episode], list[Episode]]:
+    """Train and validation episodes: a seeded shuffle, at least one episode each."""
+    if len(episodes) < 2:
+        raise TrainingInputError(
+            f"{episodes[0].path.parent}: {len(episodes)} episode; training splits train and "
+            "validation by episode and needs at least 2 recordings"
+        )
+    order = np.random.default_rng(seed).permutation(len(episodes))
+    validation_count = min(len(episodes) - 1, max(1, round(validation_fraction * len(episodes))))
+    validation = sorted(order[:validation_count])
+    return (
+        [episodes[i] for i in sorted(order[validation_count:])],
+        [episodes[i] for i in validation],
+    )
+
+
+def first_motion_frame(joints_rad: np.ndarray) -> int:
+    """The last frame before the arm first moves (0 when it moves at once); the frame count
+    when it never moves."""
+    moving = np.abs(np.diff(joints_rad, axis=0)).max(axis=1, initial=0.0) >= STILL_STEP_RAD
+    return int(np.argmax(moving)) if moving.any() else len(joints_rad)
+
+
+def build_split(
+    episodes: list[Episode], network: NetworkConfig, normalization: JointNormalization
+) -> SplitSamples:
+    """Concatenate the episodes' frames and index their samples."""
+    k, m = network.history_steps, network.future_steps
+    sample_frames, history, actions, labeled, masks, boxes = [], [], [], [], [], []
+    offset = 0
+    for episode in episodes:
+        frame_count = len(episode)
+        for t in range(first_motion_frame(episode.joints_rad), frame_count - m):
+            sample_frames.append(offset + t)
+            history.append([offset + max(0, t - k + 1 + i) for i in range(k)])
+            actions.append([offset + t + 1 + i for i in range(m)])
+        for index in sorted(episode.masks):
+            labeled.append(offset + index)
+            masks.append(episode.masks[index])
+            boxes.append(episode.boxes_norm[index])
+        offset += frame_count
+    height_px, width_px = network.image_height_px, network.image_width_px
+    joints_rad = np.concatenate([episode.joints_rad for episode in episodes])
+    return SplitSamples(
+        images=torch.cat([episode.images for episode in episodes]),
+        joints=torch.as_tensor(normalization.normalize(joints_rad), dtype=torch.float32),
+        sample_frames=torch.tensor(sample_frames, dtype=torch.long),
+        history_frames=torch.tensor(history, dtype=torch.long).reshape(-1, k),
+        action_frames=torch.tensor(actions, dtype=torch.long).reshape(-1, m),
+        labeled_frames=torch.tensor(labeled, dtype=torch.long),
+        masks=torch.from_numpy(np.stack(masks)[:, None]).contiguous()
+        if masks
+        else torch.zeros((0, 1, height_px, width_px), dtype=torch.uint8),
+        boxes_norm=boxes,
+        episode_names=tuple(episode.path.name for episode in episodes),
+    )

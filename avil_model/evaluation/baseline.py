@@ -1,0 +1,107 @@
+"""The paper's baseline: detect the bowl, go to its centroid, turn wrist 2, lift.
+
+As the paper describes it: the bowl's box centroid in the image is mapped to robot
+coordinates; the spoon moves there in a straight line at one fixed height and orientation
+(no path planning, so it can hit the rim, as at the paper's P2); wrist 2 turns by -0.6 rad
+to scoop; the arm lifts. One setting for every bowl, food and position.
+
+The detector here is the simulation's exact bowl box: the baseline's best case. The centroid
+pixel's ray is intersected with the table plane raised to a typical bowl's half height
+(`plane_height_m`), the calibration a depth camera gives the real setup implicitly.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from avil_model.evaluation.rollout import Observation
+from collector.expert.scoop import cup_rotation
+from collector.sim.bowl_box import bowl_box_px
+from collector.sim.feeding_sim import FeedingSim
+from collector.sim.ik import SpoonIK
+from collector.sim.scene import Scene
+
+_WRIST_2 = 4  # index in JOINT_NAMES
+
+
+@dataclass(frozen=True)
+class BaselineConfig:
+    """The handcrafted motion; never tuned per condition."""
+
+    scoop_height_m: float = 0.025  # cup centre above the table top during the move
+    tool_heading_xy: tuple[float, float] = (1.0, 0.0)  # cup tip direction: wrist 2 pitches it
+    tool_pitch_rad: float = np.deg2rad(30.0)  # cup tip down
+    wrist_2_turn_rad: float = -0.6  # the paper's scooping rotation
+    lift_m: float = 0.15
+    plane_height_m: float = 0.03  # height of the plane the centroid ray is cut with
+    orient_s: float = 1.0
+    move_s: float = 2.5
+    pause_s: float = 0.4  # let the arm arrive before turning
+    turn_s: float = 1.0
+    lift_s: float = 1.5
+
+
+def bowl_centroid_on_table_m(scene: Scene, plane_height_m: float) -> np.ndarray:
+    """World (x, y) where the bowl box centroid's camera ray meets the plane z = height."""
+    box = bowl_box_px(scene)
+    intrinsics = scene.intrinsics
+    u, v = box.centre_px
+    ray_cam = np.array(
+        [(u - intrinsics.cx_px) / intrinsics.fx_px, (v - intrinsics.cy_px) / intrinsics.fy_px, 1.0]
+    )
+    rotation, origin = scene.T_world_cam[:3, :3], scene.T_world_cam[:3, 3]
+    ray_world = rotation @ ray_cam
+    distance = (plane_height_m - origin[2]) / ray_world[2]
+    return (origin + distance * ray_world)[:2]
+
+
+class BaselinePolicy:
+    """Detector plus handcrafted scoop, stepped at the camera rate."""
+
+    needs_camera = False
+
+    def __init__(self, config: BaselineConfig | None = None, camera_hz: float = 30.0) -> None:
+        self.config = config or BaselineConfig()
+        self.frame_period_s = 1.0 / camera_hz
+        self._ik = SpoonIK()
+        self._target_rad = np.zeros(6)
+
+    def start(self, sim: FeedingSim) -> None:
+        config = self.config
+        self._target_rad = sim.joint_targets_rad
+        self._start_pos_m, _ = self._ik.site_pose(self._target_rad)
+        self._rotation = cup_rotation(np.array(config.tool_heading_xy), config.tool_pitch_rad)
+        goal_xy = bowl_centroid_on_table_m(sim.scene, config.plane_height_m)
+        self._goal_m = np.array([goal_xy[0], goal_xy[1], config.scoop_height_m])
+        self._turn_start_rad: np.ndarray | None = None
+        self._lift_start: tuple[np.ndarray, np.ndarray] | None = None
+
+    def act(self, observation: Observation) -> np.ndarray:
+        config = self.config
+        time_s = (observation.frame_index + 1) * self.frame_period_s
+        move_end_s = config.orient_s + config.move_s + config.pause_s
+        turn_end_s = move_end_s + config.turn_s
+        if time_s <= move_end_s:
+            fraction = np.clip((time_s - config.orient_s) / config.move_s, 0.0, 1.0)
+            position = self._start_pos_m + (self._goal_m - self._start_pos_m) * fraction
+            self._target_rad = self._ik.solve(
+                self._target_rad, position, self._rotation, self.frame_period_s
+            )
+        elif time_s <= turn_end_s:
+            if self._turn_start_rad is None:
+                self._turn_start_rad = self._target_rad.copy()
+            fraction = (time_s - move_end_s) / config.turn_s
+            self._target_rad = self._turn_start_rad.copy()
+            self._target_rad[_WRIST_2] += config.wrist_2_turn_rad * fraction
+        else:
+            if self._lift_start is None:
+                self._lift_start = self._ik.site_pose(self._target_rad)
+            start_pos, rotation = self._lift_start
+            fraction = min((time_s - turn_end_s) / config.lift_s, 1.0)
+            position = start_pos + np.array([0.0, 0.0, config.lift_m * fraction])
+            self._target_rad = self._ik.solve(
+                self._target_rad, position, rotation, self.frame_period_s
+            )
+        return self._target_rad

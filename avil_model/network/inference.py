@@ -1,0 +1,106 @@
+"""The trained AVIL policy for evaluation: an image and the joint history in, the next m
+joint vectors out (execute the first, as in the paper's MPC-style loop).
+
+    policy = load_policy(Path("runs/avil/checkpoint"))
+    q_next_rad = policy.predict(rgb, joint_history_rad)[0]
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+import cv2
+import numpy as np
+import torch
+
+from avil_model.config import JOINT_COUNT, NetworkConfig
+from avil_model.data.samples import JointNormalization
+from avil_model.errors import CheckpointError
+from avil_model.network.avil_network import AvilNetwork, attention_centroid, images_to_input
+from avil_model.training.checkpoint import read_model
+
+
+@dataclass(frozen=True)
+class AttentionOutput:
+    attention_map: np.ndarray  # (H, W) float32 in [0, 1] at the training resolution
+    centroid_xy: np.ndarray  # (2,) normalized image coordinates, (0, 0) top-left
+
+
+class Policy:
+    """A loaded checkpoint on one device; `predict` runs batch 1 without gradients."""
+
+    def __init__(
+        self, network: AvilNetwork, normalization: JointNormalization, device: torch.device
+    ) -> None:
+        self.network = network.eval().requires_grad_(False)
+        self.config: NetworkConfig = network.config
+        self.normalization = normalization
+        self.device = device
+
+    def predict(self, rgb: np.ndarray, joint_history_rad: np.ndarray) -> np.ndarray:
+        """(m, 6) next joint positions in rad, contract.JOINT_NAMES order, from an RGB image
+        (H, W, 3) uint8 of any size (resized like the training frames) and the last joint
+        vectors (n, 6), oldest first; fewer than k are padded by repeating the first."""
+        images = self.image_input(rgb)
+        history = self._history(joint_history_rad)
+        with torch.inference_mode():
+            predicted = self.network(images, history)
+        return self.normalization.denormalize(predicted)[0].double().cpu().numpy()
+
+    def attention(self, rgb: np.ndarray) -> AttentionOutput:
+        """f1's attention map and centroid for one image."""
+        with torch.inference_mode():
+            logits = self.network.attention(self.image_input(rgb))
+            centroid = attention_centroid(logits, self.config.argmax_tolerance)
+        return AttentionOutput(
+            torch.sigmoid(logits)[0, 0].cpu().numpy(), centroid[0].double().cpu().numpy()
+        )
+
+    def image_input(self, rgb: np.ndarray) -> torch.Tensor:
+        """f1's input (1, 3, H, W) for an RGB image (H, W, 3) uint8 of any size."""
+        if rgb.dtype != np.uint8 or rgb.ndim != 3 or rgb.shape[2] != 3:
+            raise ValueError(f"expected an (H, W, 3) uint8 RGB image, got {rgb.dtype} {rgb.shape}")
+        size_px = (self.config.image_width_px, self.config.image_height_px)
+        small = cv2.resize(rgb, size_px, interpolation=cv2.INTER_AREA)
+        return images_to_input(torch.from_numpy(small).permute(2, 0, 1)[None], self.device)
+
+    def _history(self, joint_history_rad: np.ndarray) -> torch.Tensor:
+        history = np.asarray(joint_history_rad, dtype=np.float64)
+        k = self.config.history_steps
+        if history.ndim != 2 or history.shape[1] != JOINT_COUNT or not 1 <= len(history) <= k:
+            raise ValueError(
+                f"expected a joint history of 1..{k} vectors of 6, got {history.shape}"
+            )
+        padded = np.concatenate([np.repeat(history[:1], k - len(history), axis=0), history])
+        normalized = self.normalization.normalize(padded)
+        return torch.as_tensor(normalized, dtype=torch.float32, device=self.device)[None]
+
+
+def load_policy(checkpoint_dir: Path, device: str = "cpu") -> Policy:
+    """The policy of a finished run's checkpoint folder (e.g. runs/avil/checkpoint).
+    Loads no pickle; a checkpoint of another format version, robot or an unfinished run is
+    a `CheckpointError` saying what to do."""
+    weights, sidecar = read_model(Path(checkpoint_dir))
+    progress = sidecar["progress"]
+    if not progress["complete"]:
+        raise CheckpointError(
+            f"{checkpoint_dir}: training stopped at stage {progress['stage']} epoch "
+            f"{progress['epoch']}; finish it with `avil-train ... --resume` before evaluating"
+        )
+    try:
+        normalization = JointNormalization.from_dict(sidecar["normalization"])
+        network = AvilNetwork(
+            NetworkConfig.from_dict(sidecar["network"]),
+            torch.from_numpy(normalization.step_scale),
+        )
+        network.load_state_dict(weights)
+    except (KeyError, TypeError, ValueError, RuntimeError) as error:
+        raise CheckpointError(
+            f"{checkpoint_dir}: weights and sidecar do not describe one AVIL network "
+            f"({str(error).splitlines()[0]}); "
+            "retrain with avil-train"
+        ) from error
+    torch_device = torch.device(device)
+    network.to(torch_device, memory_format=torch.channels_last)
+    return Policy(network, normalization, torch_device)

@@ -1,0 +1,137 @@
+"""The recording contract: the single source of truth for what an avil recording holds.
+
+Every package that writes or reads recordings imports names from here and spells none of
+them again.
+
+An avil recording is one MCAP file per episode. Every camera frame is one message on each
+of the `PAIRED_TOPICS`, all with the same log time and publish time: the exact simulation
+time of the frame, `log_time_start_ns + round(frame_index * 1e9 / camera_hz)`
+(`frame_log_time_ns`). The camera calibration is repeated at a low rate. Episode facts are
+MCAP metadata records named `METADATA_*`, every value a string.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+JOINT_NAMES: tuple[str, ...] = (
+    "shoulder_pan_joint",
+    "shoulder_lift_joint",
+    "elbow_joint",
+    "wrist_1_joint",
+    "wrist_2_joint",
+    "wrist_3_joint",
+)
+"""The six UR5e joints, in the order every joint vector uses (base to flange)."""
+
+FORMAT_VERSION: int = 1
+"""The recording format this code writes. Bump it when the contract changes."""
+READABLE_FORMAT_VERSIONS: frozenset[int] = frozenset({1})
+"""Every format version the reader understands."""
+
+# Topics, and the schema (protobuf full name) each one carries.
+TOPIC_CAMERA_IMAGE = "/camera/image"
+TOPIC_CAMERA_CALIBRATION = "/camera/calibration"
+TOPIC_JOINT_STATES = "/robot/joint_states"
+TOPIC_BOWL_BOX = "/ground_truth/bowl_box"
+TOPIC_SPOON_TIP = "/ground_truth/spoon_tip"
+TOPIC_FOOD_STATE = "/ground_truth/food_state"
+
+SCHEMA_BY_TOPIC: dict[str, str] = {
+    TOPIC_CAMERA_IMAGE: "foxglove.CompressedImage",
+    TOPIC_CAMERA_CALIBRATION: "foxglove.CameraCalibration",
+    TOPIC_JOINT_STATES: "foxglove.JointStates",
+    TOPIC_BOWL_BOX: "foxglove.ImageAnnotations",
+    TOPIC_SPOON_TIP: "foxglove.PoseInFrame",
+    TOPIC_FOOD_STATE: "avil.FoodState",
+}
+PAIRED_TOPICS: tuple[str, ...] = (
+    TOPIC_CAMERA_IMAGE,
+    TOPIC_JOINT_STATES,
+    TOPIC_BOWL_BOX,
+    TOPIC_SPOON_TIP,
+    TOPIC_FOOD_STATE,
+)
+"""Topics with exactly one message per camera frame, at the frame's timestamp."""
+
+CAMERA_FRAME_ID = "camera_optical"  # +x right, +y down, +z along the optical axis
+WORLD_FRAME_ID = "world"  # origin at the robot base on the table top, +z up
+IMAGE_FORMAT = "jpeg"
+DISTORTION_MODEL = "plumb_bob"  # with all five coefficients zero: an ideal pinhole
+BOWL_LABEL = "bowl"
+ANNOTATION_LABEL_KEY = "label"  # PointsAnnotation metadata key holding the box's label
+
+# Metadata records: name, then the keys it holds.
+METADATA_RECORDING = "avil.recording"
+KEY_FORMAT_VERSION = "format_version"
+KEY_SOFTWARE_VERSION = "software_version"
+KEY_OPERATOR = "operator"  # a person's name, or "expert:<name>" for a scripted expert
+KEY_START_TIME_UTC = "start_time_utc"  # wall clock at the episode start, ISO 8601
+KEY_LOG_TIME_START_NS = "log_time_start_ns"  # log time of frame index 0
+
+METADATA_SCENE_CONFIG = "avil.scene_config"
+"""`SceneConfig.to_dict()`: one key per top-level field, each value JSON text."""
+
+METADATA_CAMERA = "avil.camera"
+KEY_WIDTH_PX = "width_px"
+KEY_HEIGHT_PX = "height_px"
+KEY_FX_PX = "fx_px"
+KEY_FY_PX = "fy_px"
+KEY_CX_PX = "cx_px"
+KEY_CY_PX = "cy_px"
+KEY_FRAME_ID = "frame_id"
+
+METADATA_RATES = "avil.rates"
+KEY_CAMERA_HZ = "camera_hz"
+KEY_CONTROL_HZ = "control_hz"
+
+METADATA_OUTCOME = "avil.outcome"
+"""Written at a clean close only; a recovered file lacks it."""
+KEY_END_STATUS = "end_status"  # one of END_STATUSES
+KEY_FRAME_COUNT = "frame_count"
+KEY_SCORE = "score"  # the automatic success score (1 / 0.7 / 0); absent when unknown
+KEY_SCORE_OVERRIDE = "score_override"  # the operator's correction; absent when none
+END_STATUS_COMPLETED = "completed"
+END_STATUS_INTERRUPTED = "interrupted"
+END_STATUSES: tuple[str, ...] = (END_STATUS_COMPLETED, END_STATUS_INTERRUPTED)
+
+METADATA_RECOVERY = "avil.recovery"
+"""Only in files rebuilt from a partial one by `collector.recording.recovery`."""
+KEY_RECOVERED = "recovered"  # "true"
+KEY_SOURCE_FILE = "source_file"  # the partial file's name
+KEY_RECOVERED_AT_UTC = "recovered_at_utc"  # ISO 8601
+
+# Files.
+RECORDING_SUFFIX = ".mcap"
+PARTIAL_SUFFIX = ".partial.mcap"  # an episode still being written, or left by a crash
+RECOVERY_TEMP_SUFFIX = ".recovering.tmp"  # a recovered file not yet complete
+BROKEN_SUFFIX = ".mcap.broken"  # a damaged recording, kept as it was once recovered
+DEFAULT_RECORDINGS_DIR = Path("recordings")
+CHUNK_SIZE_BYTES = 64 * 1024  # a kill -9 loses at most the chunk being filled
+
+
+def recording_path(folder: Path, name: str) -> Path:
+    """The finished recording file of episode `name` in `folder`."""
+    return folder / f"{name}{RECORDING_SUFFIX}"
+
+
+def partial_path(folder: Path, name: str) -> Path:
+    """The file episode `name` is written to until it is closed cleanly."""
+    return folder / f"{name}{PARTIAL_SUFFIX}"
+
+
+def is_partial(path: Path) -> bool:
+    return path.name.endswith(PARTIAL_SUFFIX)
+
+
+def episode_name(path: Path) -> str:
+    """The episode name of a recording or partial file: its name without the suffix."""
+    suffix = PARTIAL_SUFFIX if is_partial(path) else RECORDING_SUFFIX
+    if not path.name.endswith(suffix) or len(path.name) == len(suffix):
+        raise ValueError(f"{path}: not a recording file name (expected <name>{suffix})")
+    return path.name[: -len(suffix)]
+
+
+def frame_log_time_ns(log_time_start_ns: int, frame_index: int, camera_hz: float) -> int:
+    """The log time of camera frame `frame_index`: exact simulation time, never wall clock."""
+    return log_time_start_ns + round(frame_index * 1e9 / camera_hz)

@@ -1,0 +1,185 @@
+"""Episode facts as MCAP metadata records (string to string maps), and back.
+
+The records and their keys are named in `collector.recording.contract`. Numbers are written with
+`repr`, the scene config one JSON value per top-level key (Foxglove lists them one by one).
+"""
+
+from __future__ import annotations
+
+import importlib.metadata
+import json
+from collections.abc import Mapping
+from dataclasses import dataclass
+from datetime import UTC, datetime
+from pathlib import Path
+from typing import Any
+
+from collector.recording import contract as c
+from collector.recording.types import Outcome, RecordingError
+from collector.sim.camera import CameraIntrinsics
+
+
+@dataclass(frozen=True)
+class EpisodeInfo:
+    """What is known about an episode when its recording starts."""
+
+    operator: str  # a person's name, or "expert:<name>" for a scripted expert
+    scene_config: dict[str, Any]  # SceneConfig.to_dict()
+    camera: CameraIntrinsics
+    camera_hz: float  # camera frames per simulated second
+    control_hz: float  # joint-target updates per simulated second
+    log_time_start_ns: int  # log time of frame index 0
+    start_time_utc: str  # wall clock at the start, ISO 8601
+    software_version: str
+    format_version: int = c.FORMAT_VERSION
+
+
+@dataclass(frozen=True)
+class RecordingMetadata:
+    """Everything the metadata records of a recording say."""
+
+    info: EpisodeInfo
+    end_status: str | None  # one of contract.END_STATUSES; None when the file was recovered
+    recorded_frame_count: int | None  # as the writer counted at close; None when recovered
+    outcome: Outcome | None  # None when not scored, interrupted, or recovered
+    recovered: bool
+
+
+def software_version() -> str:
+    """The installed avil version, or "unknown" when run from a source tree."""
+    try:
+        return importlib.metadata.version("avil")
+    except importlib.metadata.PackageNotFoundError:
+        return "unknown"
+
+
+def utc_now_iso() -> str:
+    return datetime.now(UTC).isoformat(timespec="milliseconds")
+
+
+def start_records(info: EpisodeInfo) -> dict[str, dict[str, str]]:
+    """The metadata records written when a recording opens, by record name."""
+    camera = info.camera
+    return {
+        c.METADATA_RECORDING: {
+            c.KEY_FORMAT_VERSION: str(info.format_version),
+            c.KEY_SOFTWARE_VERSION: info.software_version,
+            c.KEY_OPERATOR: info.operator,
+            c.KEY_START_TIME_UTC: info.start_time_utc,
+            c.KEY_LOG_TIME_START_NS: str(info.log_time_start_ns),
+        },
+        c.METADATA_SCENE_CONFIG: {
+            key: json.dumps(value) for key, value in info.scene_config.items()
+        },
+        c.METADATA_CAMERA: {
+            c.KEY_WIDTH_PX: str(camera.width_px),
+            c.KEY_HEIGHT_PX: str(camera.height_px),
+            c.KEY_FX_PX: repr(float(camera.fx_px)),
+            c.KEY_FY_PX: repr(float(camera.fy_px)),
+            c.KEY_CX_PX: repr(float(camera.cx_px)),
+            c.KEY_CY_PX: repr(float(camera.cy_px)),
+            c.KEY_FRAME_ID: c.CAMERA_FRAME_ID,
+        },
+        c.METADATA_RATES: {
+            c.KEY_CAMERA_HZ: repr(float(info.camera_hz)),
+            c.KEY_CONTROL_HZ: repr(float(info.control_hz)),
+        },
+    }
+
+
+def outcome_record(end_status: str, frame_count: int, outcome: Outcome | None) -> dict[str, str]:
+    """The `METADATA_OUTCOME` record written at a clean close."""
+    record = {c.KEY_END_STATUS: end_status, c.KEY_FRAME_COUNT: str(frame_count)}
+    if outcome is not None:
+        record[c.KEY_SCORE] = repr(float(outcome.score))
+        if outcome.score_override is not None:
+            record[c.KEY_SCORE_OVERRIDE] = repr(float(outcome.score_override))
+    return record
+
+
+def recovery_record(source_file: str) -> dict[str, str]:
+    """The `METADATA_RECOVERY` record of a file rebuilt from a partial one."""
+    return {
+        c.KEY_RECOVERED: "true",
+        c.KEY_SOURCE_FILE: source_file,
+        c.KEY_RECOVERED_AT_UTC: utc_now_iso(),
+    }
+
+
+def parse_metadata(records: Mapping[str, Mapping[str, str]], path: Path) -> RecordingMetadata:
+    """Read the records of `path` (by name); a missing or malformed one is a RecordingError."""
+    if c.METADATA_RECORDING not in records:
+        raise RecordingError(path, f"not an avil recording (no {c.METADATA_RECORDING!r} metadata)")
+    version = _field(records, c.METADATA_RECORDING, c.KEY_FORMAT_VERSION, int, path)
+    if version not in c.READABLE_FORMAT_VERSIONS:
+        newest = max(c.READABLE_FORMAT_VERSIONS)
+        why = "newer than this avil reads" if version > newest else "unknown"
+        raise RecordingError(
+            path, f"recording format version {version} is {why} (this avil reads up to {newest})"
+        )
+
+    def field(record: str, key: str, parse: Any = str) -> Any:
+        return _field(records, record, key, parse, path)
+
+    camera = CameraIntrinsics(
+        field(c.METADATA_CAMERA, c.KEY_WIDTH_PX, int),
+        field(c.METADATA_CAMERA, c.KEY_HEIGHT_PX, int),
+        field(c.METADATA_CAMERA, c.KEY_FX_PX, float),
+        field(c.METADATA_CAMERA, c.KEY_FY_PX, float),
+        field(c.METADATA_CAMERA, c.KEY_CX_PX, float),
+        field(c.METADATA_CAMERA, c.KEY_CY_PX, float),
+    )
+    info = EpisodeInfo(
+        operator=field(c.METADATA_RECORDING, c.KEY_OPERATOR),
+        scene_config={
+            key: _parse(json.loads, value, c.METADATA_SCENE_CONFIG, key, path)
+            for key, value in records.get(c.METADATA_SCENE_CONFIG, {}).items()
+        },
+        camera=camera,
+        camera_hz=field(c.METADATA_RATES, c.KEY_CAMERA_HZ, float),
+        control_hz=field(c.METADATA_RATES, c.KEY_CONTROL_HZ, float),
+        log_time_start_ns=field(c.METADATA_RECORDING, c.KEY_LOG_TIME_START_NS, int),
+        start_time_utc=field(c.METADATA_RECORDING, c.KEY_START_TIME_UTC),
+        software_version=field(c.METADATA_RECORDING, c.KEY_SOFTWARE_VERSION),
+        format_version=version,
+    )
+    if info.camera_hz <= 0:
+        raise RecordingError(path, f"camera_hz must be > 0, got {info.camera_hz}")
+    end = records.get(c.METADATA_OUTCOME)
+    end_status = None if end is None else field(c.METADATA_OUTCOME, c.KEY_END_STATUS)
+    if end_status is not None and end_status not in c.END_STATUSES:
+        raise RecordingError(
+            path, f"metadata {c.METADATA_OUTCOME}.{c.KEY_END_STATUS} = {end_status!r} is unknown"
+        )
+    outcome = None
+    if end is not None and c.KEY_SCORE in end:
+        override = end.get(c.KEY_SCORE_OVERRIDE)
+        outcome = Outcome(
+            field(c.METADATA_OUTCOME, c.KEY_SCORE, float),
+            None if override is None else field(c.METADATA_OUTCOME, c.KEY_SCORE_OVERRIDE, float),
+        )
+    return RecordingMetadata(
+        info=info,
+        end_status=end_status,
+        recorded_frame_count=None
+        if end is None
+        else field(c.METADATA_OUTCOME, c.KEY_FRAME_COUNT, int),
+        outcome=outcome,
+        recovered=records.get(c.METADATA_RECOVERY, {}).get(c.KEY_RECOVERED) == "true",
+    )
+
+
+def _field(
+    records: Mapping[str, Mapping[str, str]], record: str, key: str, parse: Any, path: Path
+) -> Any:
+    value = records.get(record, {}).get(key)
+    if value is None:
+        raise RecordingError(path, f"metadata {record!r} lacks {key!r}")
+    return _parse(parse, value, record, key, path)
+
+
+def _parse(parse: Any, value: str, record: str, key: str, path: Path) -> Any:
+    try:
+        return parse(value)
+    except ValueError as error:
+        raise RecordingError(path, f"metadata {record}.{key} = {value!r} is malformed") from error

@@ -1,0 +1,223 @@
+"""`open_recording`: random access and streaming over an avil recording, read-only.
+
+    with open_recording("recordings/ep0001.mcap") as recording:
+        rgb = recording.frame_rgb(10)  # HxWx3 uint8
+        q_rad = recording.joints(10)  # (6,), contract.JOINT_NAMES order
+        for frame in recording.iter_frames():
+            ...
+
+Opening reads only the summary and message indexes (`collector.recording.index`); a frame
+read decompresses the one chunk that holds it (chunks are 64 KiB). Frames are numbered
+0..len-1 in log-time order. Any file that is not a readable recording raises one
+`RecordingError` naming the file and the problem.
+"""
+
+from __future__ import annotations
+
+import struct
+from collections.abc import Callable, Iterator
+from dataclasses import dataclass
+from pathlib import Path
+from types import TracebackType
+from typing import Any, TypeVar
+
+import numpy as np
+from google.protobuf.message import DecodeError
+from mcap.exceptions import McapError
+
+from collector.recording import contract, messages
+from collector.recording.index import FrameIndex, build_frame_index, open_seeking_reader
+from collector.recording.metadata import RecordingMetadata, parse_metadata
+from collector.recording.types import RecordingError, SpoonTipPose
+from collector.sim.bowl_box import BoxPx
+from collector.sim.camera import CameraIntrinsics
+from collector.sim.food_state import FoodState
+
+_Result = TypeVar("_Result")
+_MCAP_READ_ERRORS = (McapError, struct.error, ValueError, EOFError)
+"""What the mcap library raises on corrupt data (CRC mismatches are ValueErrors)."""
+
+
+@dataclass(frozen=True)
+class RecordedFrame:
+    """One camera frame and everything recorded with it."""
+
+    index: int  # 0..len-1
+    timestamp_ns: int  # log time: log_time_start_ns + simulation time of the frame
+    jpeg: bytes
+    joint_positions_rad: np.ndarray  # (6,), contract.JOINT_NAMES order
+    bowl_box: BoxPx | None  # None when the bowl was not in view
+    spoon_tip: SpoonTipPose  # T_world_tip
+    food_state: FoodState
+
+    def rgb(self) -> np.ndarray:
+        """The decoded image, HxWx3 uint8 RGB."""
+        return messages.decode_jpeg(self.jpeg)
+
+
+class Recording:
+    """An open recording; close it, or use it as a context manager.
+
+    One open file with one read position: not for sharing between threads, nor across a
+    fork (open one per DataLoader worker).
+    """
+
+    def __init__(self, path: Path) -> None:
+        self.path = path
+        self._file = open(path, "rb")  # noqa: SIM115 - closed in close()
+        try:
+            self._reader, summary = open_seeking_reader(self._file, path)
+            self.metadata: RecordingMetadata = parse_metadata(self._read_metadata(), path)
+            self._index: FrameIndex = self._guard(
+                lambda: build_frame_index(self._file, summary, path)
+            )
+        except BaseException:
+            self._file.close()
+            raise
+        self._cached_frame: RecordedFrame | None = None
+
+    @property
+    def scene_config(self) -> dict[str, Any]:
+        """`SceneConfig.to_dict()` as the collector wrote it."""
+        return self.metadata.info.scene_config
+
+    @property
+    def camera(self) -> CameraIntrinsics:
+        return self.metadata.info.camera
+
+    @property
+    def camera_hz(self) -> float:
+        return self.metadata.info.camera_hz
+
+    @property
+    def duration_s(self) -> float:
+        """Frame count times the camera period."""
+        return len(self) / self.camera_hz
+
+    def message_counts(self) -> dict[str, int]:
+        """Messages per topic, from the MCAP statistics record."""
+        summary = self._index.summary
+        counts = {} if summary.statistics is None else summary.statistics.channel_message_counts
+        return {channel.topic: counts.get(channel.id, 0) for channel in summary.channels.values()}
+
+    def __len__(self) -> int:
+        return int(self._index.frame_times_ns.size)
+
+    def timestamp_ns(self, index: int) -> int:
+        return int(self._index.frame_times_ns[self._checked(index)])
+
+    def frame(self, index: int) -> RecordedFrame:
+        """Frame `index` with everything recorded with it (the last one read is cached)."""
+        index = self._checked(index)
+        if self._cached_frame is None or self._cached_frame.index != index:
+            log_time_ns = int(self._index.frame_times_ns[index])
+            raw = self._guard(
+                lambda: {
+                    channel.topic: message.data
+                    for _, channel, message in self._reader.iter_messages(
+                        topics=contract.PAIRED_TOPICS,
+                        starting_at=log_time_ns,
+                        ending_at=log_time_ns,
+                    )
+                }
+            )
+            self._cached_frame = self._decode_frame(index, log_time_ns, raw)
+        return self._cached_frame
+
+    def frame_jpeg(self, index: int) -> bytes:
+        return self.frame(index).jpeg
+
+    def frame_rgb(self, index: int) -> np.ndarray:
+        return self.frame(index).rgb()
+
+    def joints(self, index: int) -> np.ndarray:
+        return self.frame(index).joint_positions_rad
+
+    def bowl_box(self, index: int) -> BoxPx | None:
+        return self.frame(index).bowl_box
+
+    def tip_pose(self, index: int) -> SpoonTipPose:
+        return self.frame(index).spoon_tip
+
+    def food_state(self, index: int) -> FoodState:
+        return self.frame(index).food_state
+
+    def iter_frames(self) -> Iterator[RecordedFrame]:
+        """Every frame in order, reading the file once from start to end."""
+        index, group_time_ns, group = 0, 0, {}
+        try:
+            for _, channel, message in self._reader.iter_messages(
+                topics=contract.PAIRED_TOPICS, log_time_order=True
+            ):
+                if group and message.log_time != group_time_ns:
+                    yield self._decode_frame(index, group_time_ns, group)
+                    index, group = index + 1, {}
+                group_time_ns = message.log_time
+                group[channel.topic] = message.data
+        except RecordingError:
+            raise
+        except _MCAP_READ_ERRORS as error:
+            raise RecordingError(self.path, f"corrupt MCAP data: {error}") from error
+        if group:
+            yield self._decode_frame(index, group_time_ns, group)
+
+    def close(self) -> None:
+        self._file.close()
+
+    def __enter__(self) -> Recording:
+        return self
+
+    def __exit__(
+        self,
+        exc_type: type[BaseException] | None,
+        exc: BaseException | None,
+        traceback: TracebackType | None,
+    ) -> None:
+        self.close()
+
+    def _read_metadata(self) -> dict[str, dict[str, str]]:
+        records = self._guard(lambda: list(self._reader.iter_metadata()))
+        return {record.name: record.metadata for record in records}
+
+    def _checked(self, index: int) -> int:
+        if not -len(self) <= index < len(self):
+            raise IndexError(f"frame {index} out of range for {len(self)} frames in {self.path}")
+        return index % len(self)
+
+    def _decode_frame(self, index: int, log_time_ns: int, raw: dict[str, bytes]) -> RecordedFrame:
+        missing = [topic for topic in contract.PAIRED_TOPICS if topic not in raw]
+        if missing:
+            raise RecordingError(self.path, f"frame {index} lacks {', '.join(missing)}")
+
+        def decode(topic: str) -> Any:
+            return messages.MESSAGE_CLASS_BY_TOPIC[topic].FromString(raw[topic])
+
+        try:
+            return RecordedFrame(
+                index=index,
+                timestamp_ns=log_time_ns,
+                jpeg=messages.jpeg_from_message(decode(contract.TOPIC_CAMERA_IMAGE)),
+                joint_positions_rad=messages.joints_from_message(
+                    decode(contract.TOPIC_JOINT_STATES)
+                ),
+                bowl_box=messages.bowl_box_from_message(decode(contract.TOPIC_BOWL_BOX)),
+                spoon_tip=messages.spoon_tip_from_message(decode(contract.TOPIC_SPOON_TIP)),
+                food_state=messages.food_state_from_message(decode(contract.TOPIC_FOOD_STATE)),
+            )
+        except (DecodeError, ValueError) as error:
+            raise RecordingError(self.path, f"frame {index} is malformed: {error}") from error
+
+    def _guard(self, read: Callable[[], _Result]) -> _Result:
+        """Run a read of the MCAP file, turning the mcap library's errors into RecordingError."""
+        try:
+            return read()
+        except RecordingError:
+            raise
+        except _MCAP_READ_ERRORS as error:
+            raise RecordingError(self.path, f"corrupt MCAP data: {error}") from error
+
+
+def open_recording(path: Path | str) -> Recording:
+    """Open a recording for reading; a file that is not a readable recording is a
+    RecordingError, a missing one a FileNotFoundError."""
+    return Recording(Path(path))

@@ -1,0 +1,237 @@
+"""`EpisodeWriter`: writes one episode to one MCAP file, crash-safely.
+
+The file is `<name>.partial.mcap` while it is written and becomes `<name>.mcap` only when it
+is closed cleanly (`close`, or leaving the `with` block, also through an exception; with
+`collector.recording.stop_signals.handle_stop_signals()` installed, Ctrl-C and SIGTERM wait for the
+frame being written and then leave the block that way). A kill -9 leaves the partial file, which
+`collector.recording.recovery` turns into a recording of every complete chunk. Chunks are at most
+`contract.CHUNK_SIZE_BYTES` and at most `max_chunk_duration_s` of frames, and each finished
+chunk is handed to the OS at once, so a crash loses at most that much.
+
+While a partial file is written the writer holds an exclusive `flock` on it, so recovery
+never touches a file that is still being written.
+"""
+
+from __future__ import annotations
+
+import fcntl
+import math
+import os
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+from types import TracebackType
+from typing import Any
+
+import numpy as np
+from mcap.well_known import MessageEncoding
+from mcap.writer import CompressionType
+from mcap.writer import Writer as McapWriter
+from mcap_protobuf.schema import register_schema
+
+from collector.recording import contract
+from collector.recording import messages as recording_messages
+from collector.recording.durable_files import fsync_path
+from collector.recording.metadata import (
+    EpisodeInfo,
+    outcome_record,
+    software_version,
+    start_records,
+    utc_now_iso,
+)
+from collector.recording.stop_signals import atomic_against_stop_signals
+from collector.recording.types import Outcome, SpoonTipPose
+from collector.sim.bowl_box import BoxPx
+from collector.sim.camera import CameraIntrinsics
+from collector.sim.food_state import FoodState
+
+DEFAULT_COMPRESSION = CompressionType.NONE
+"""JPEG payloads barely compress; uncompressed chunks write and read fastest."""
+
+
+@dataclass(frozen=True)
+class EpisodeWriterConfig:
+    """Where an episode goes and what it is; the caller fills in the episode facts."""
+
+    folder: Path  # the recordings folder
+    name: str  # the episode name: the file becomes <folder>/<name>.mcap
+    operator: str  # a person's name, or "expert:<name>" for a scripted expert
+    scene_config: dict[str, Any]  # SceneConfig.to_dict()
+    camera: CameraIntrinsics
+    camera_hz: float = 30.0  # camera frames per simulated second
+    control_hz: float = 60.0  # joint-target updates per simulated second
+    jpeg_quality: int = 90  # 0-100, OpenCV's scale
+    calibration_period_s: float = 1.0  # the calibration is repeated this often (sim time)
+    max_chunk_duration_s: float = 0.25  # a chunk is closed after this much sim time at most
+    compression: CompressionType = DEFAULT_COMPRESSION
+    # Log time of frame 0; frame k is this plus its simulation time. The default, the wall
+    # clock when the config is made, lets Foxglove show the date; pass 0 for reproducible files.
+    log_time_start_ns: int = field(default_factory=time.time_ns)
+
+
+class EpisodeWriter:
+    """Writes the frames of one episode; use it as a context manager.
+
+    Each `write_frame` writes one message on each of `contract.PAIRED_TOPICS`, all at the log
+    time `contract.frame_log_time_ns(log_time_start_ns, frame_index, camera_hz)`.
+    """
+
+    def __init__(self, config: EpisodeWriterConfig) -> None:
+        if config.camera_hz <= 0 or config.control_hz <= 0:
+            raise ValueError("camera_hz and control_hz must be > 0")
+        if not 0 <= config.jpeg_quality <= 100:
+            raise ValueError(f"jpeg_quality must be within 0-100, got {config.jpeg_quality}")
+        self.config = config
+        self.partial_path = contract.partial_path(config.folder, config.name)
+        self.final_path = contract.recording_path(config.folder, config.name)
+        if self.final_path.exists():
+            raise FileExistsError(f"{self.final_path}: a recording of that name exists")
+        config.folder.mkdir(parents=True, exist_ok=True)
+        self._file = open(self.partial_path, "xb")  # noqa: SIM115 - closed in close()
+        fcntl.flock(self._file.fileno(), fcntl.LOCK_EX | fcntl.LOCK_NB)
+        self._mcap = McapWriter(
+            self._file, chunk_size=contract.CHUNK_SIZE_BYTES, compression=config.compression
+        )
+        self._mcap.start(library=f"avil {software_version()}")
+        self._channel_ids = {
+            topic: self._mcap.register_channel(
+                topic=topic,
+                message_encoding=MessageEncoding.Protobuf,
+                schema_id=register_schema(self._mcap, message_class),
+            )
+            for topic, message_class in recording_messages.MESSAGE_CLASS_BY_TOPIC.items()
+        }
+        info = EpisodeInfo(
+            operator=config.operator,
+            scene_config=config.scene_config,
+            camera=config.camera,
+            camera_hz=config.camera_hz,
+            control_hz=config.control_hz,
+            log_time_start_ns=config.log_time_start_ns,
+            start_time_utc=utc_now_iso(),
+            software_version=software_version(),
+        )
+        for name, record in start_records(info).items():
+            self._mcap.add_metadata(name, record)
+        self._frames_per_chunk = max(1, math.floor(config.max_chunk_duration_s * config.camera_hz))
+        self._calibration_period_ns = round(config.calibration_period_s * 1e9)
+        self._last_calibration_ns: int | None = None
+        self._last_frame_index: int | None = None
+        self._frames_in_chunk = 0
+        self.frame_count = 0
+        self._closed = False
+        self._file.flush()
+
+    def write_frame(
+        self,
+        frame_index: int,
+        *,
+        rgb: np.ndarray,
+        joint_positions_rad: np.ndarray,
+        bowl_box: BoxPx | None,
+        spoon_tip: SpoonTipPose,
+        food_state: FoodState,
+    ) -> int:
+        """Write camera frame `frame_index` and its paired messages; return its log time (ns).
+
+        `rgb` is HxWx3 uint8 at the camera's size; `joint_positions_rad` follows
+        `contract.JOINT_NAMES`; `bowl_box` is None when the bowl is not in view.
+        Indices must increase strictly; a skipped index is written, but it breaks the exact
+        cadence that `recording_verify` checks.
+        """
+        if self._closed:
+            raise ValueError(f"{self.partial_path}: the writer is closed")
+        if self._last_frame_index is not None and frame_index <= self._last_frame_index:
+            raise ValueError(
+                f"frame_index {frame_index} does not follow {self._last_frame_index}: "
+                "frame indices must increase strictly"
+            )
+        if frame_index < 0:
+            raise ValueError(f"frame_index must be >= 0, got {frame_index}")
+        camera = self.config.camera
+        if rgb.shape != (camera.height_px, camera.width_px, 3) or rgb.dtype != np.uint8:
+            raise ValueError(
+                f"expected a {camera.height_px}x{camera.width_px}x3 uint8 image, "
+                f"got {rgb.shape} {rgb.dtype}"
+            )
+        log_time_ns = contract.frame_log_time_ns(
+            self.config.log_time_start_ns, frame_index, self.config.camera_hz
+        )
+        messages = {
+            contract.TOPIC_CAMERA_IMAGE: recording_messages.image_message(
+                recording_messages.encode_jpeg(rgb, self.config.jpeg_quality), log_time_ns
+            ),
+            contract.TOPIC_JOINT_STATES: recording_messages.joints_message(
+                joint_positions_rad, log_time_ns
+            ),
+            contract.TOPIC_BOWL_BOX: recording_messages.bowl_box_message(bowl_box, log_time_ns),
+            contract.TOPIC_SPOON_TIP: recording_messages.spoon_tip_message(spoon_tip, log_time_ns),
+            contract.TOPIC_FOOD_STATE: recording_messages.food_state_message(food_state),
+        }
+        if (
+            self._last_calibration_ns is None
+            or log_time_ns - self._last_calibration_ns >= self._calibration_period_ns
+        ):
+            messages[contract.TOPIC_CAMERA_CALIBRATION] = recording_messages.calibration_message(
+                camera, log_time_ns
+            )
+            self._last_calibration_ns = log_time_ns
+        serialized = [
+            (self._channel_ids[topic], message.SerializeToString())
+            for topic, message in messages.items()
+        ]
+        with atomic_against_stop_signals():
+            for channel_id, data in serialized:
+                self._mcap.add_message(
+                    channel_id=channel_id,
+                    log_time=log_time_ns,
+                    publish_time=log_time_ns,
+                    data=data,
+                    sequence=frame_index,
+                )
+            self._last_frame_index = frame_index
+            self.frame_count += 1
+            self._frames_in_chunk += 1
+            if self._frames_in_chunk >= self._frames_per_chunk:
+                self._mcap.flush()
+                self._frames_in_chunk = 0
+            else:
+                self._file.flush()
+        return log_time_ns
+
+    def close(self, outcome: Outcome | None = None) -> Path:
+        """Finish the file and rename it to `<name>.mcap`; return that path.
+
+        `outcome` is the episode's score (None when it was not scored).
+        """
+        return self._finish(contract.END_STATUS_COMPLETED, outcome)
+
+    def _finish(self, end_status: str, outcome: Outcome | None) -> Path:
+        if self._closed:
+            return self.final_path
+        with atomic_against_stop_signals():
+            self._mcap.add_metadata(
+                contract.METADATA_OUTCOME, outcome_record(end_status, self.frame_count, outcome)
+            )
+            self._mcap.finish()
+            self._file.flush()
+            os.fsync(self._file.fileno())
+            self.partial_path.rename(self.final_path)
+            self._file.close()
+            fsync_path(self.config.folder)
+            self._closed = True
+        return self.final_path
+
+    def __enter__(self) -> EpisodeWriter:
+        return self
+
+    def __exit__(
+        self,
+        exc_type: type[BaseException] | None,
+        exc: BaseException | None,
+        traceback: TracebackType | None,
+    ) -> None:
+        """Close cleanly; after an exception (Ctrl-C, SIGTERM) mark the episode interrupted."""
+        self._finish(
+            contract.END_STATUS_COMPLETED if exc is None else contract.END_STATUS_INTERRUPTED, None
+        )

@@ -1,0 +1,95 @@
+"""`SceneConfig`: every condition of one simulated feeding episode, by name."""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from collector.sim.conditions import BOWLS, FOODS, POSITIONS_M, lookup
+
+
+@dataclass(frozen=True)
+class ScoreThresholds:
+    """How a food-state summary becomes the paper's success score (1 / 0.7 / 0).
+
+    Score 1: at least `min_pieces_acquired` pieces in the spoon and at most
+    `max_pieces_spilled_for_clean` pieces spilled; 0.7: acquired but more spilled;
+    0: fewer than `min_pieces_acquired` in the spoon.
+    """
+
+    min_pieces_acquired: int = 1
+    max_pieces_spilled_for_clean: int = 0
+
+
+@dataclass(frozen=True)
+class CameraConfig:
+    """The static RGB camera, a RealSense D435 colour stream in its 4:3 modes."""
+
+    width_px: int = 320
+    height_px: int = 240
+    fovy_deg: float = 42.5  # D435 colour vertical field of view
+    pos_m: tuple[float, float, float] = (0.08, 1.26, 0.70)  # world frame
+    target_m: tuple[float, float, float] = (0.07, 0.30, 0.06)  # point the optical axis meets
+
+
+@dataclass(frozen=True)
+class SceneConfig:
+    """The named conditions of one episode; `build_scene` turns it into a MuJoCo model."""
+
+    bowl: str = "TG"  # one of conditions.BOWLS
+    food: str = "granular"  # one of conditions.FOODS
+    position: str = "P1"  # one of conditions.POSITIONS_M
+    jitter_m: float = 0.02  # bowl placed uniformly within ±jitter_m of the position, x and y
+    distractors: bool = False  # water bottle, apple, jelly jar and knife on the table
+    seed: int = 0  # drives jitter, distractor placement and food packing
+    camera: CameraConfig = dataclasses.field(default_factory=CameraConfig)
+    score: ScoreThresholds = dataclasses.field(default_factory=ScoreThresholds)
+    robot_mjcf: Path | None = None  # a UR5e MJCF of your own; None: the packaged Menagerie one
+    food_pieces: int | None = None  # override the food's piece count; None: fill to its depth
+    control_rate_hz: float = 60.0  # joint-target updates per simulated second
+    physics_substeps: int = 8  # physics steps per control tick (timestep = 1/(rate*substeps))
+
+    def __post_init__(self) -> None:
+        lookup("bowl", self.bowl, BOWLS)
+        lookup("food", self.food, FOODS)
+        lookup("position", self.position, POSITIONS_M)
+        if self.jitter_m < 0:
+            raise ValueError(f"jitter_m must be >= 0, got {self.jitter_m}")
+        if self.food_pieces is not None and self.food_pieces < 0:
+            raise ValueError(f"food_pieces must be >= 0, got {self.food_pieces}")
+        if self.control_rate_hz <= 0 or self.physics_substeps < 1:
+            raise ValueError("control_rate_hz must be > 0 and physics_substeps >= 1")
+
+    @property
+    def timestep_s(self) -> float:
+        return 1.0 / (self.control_rate_hz * self.physics_substeps)
+
+    def to_dict(self) -> dict[str, Any]:
+        """A JSON-ready dict (paths as strings) for metadata and configs on disk."""
+        as_dict = dataclasses.asdict(self)
+        as_dict["robot_mjcf"] = None if self.robot_mjcf is None else str(self.robot_mjcf)
+        return as_dict
+
+    @classmethod
+    def from_dict(cls, values: dict[str, Any]) -> SceneConfig:
+        """Inverse of `to_dict`; unknown keys are a one-line error naming them."""
+        known = {field.name for field in dataclasses.fields(cls)}
+        unknown = sorted(set(values) - known)
+        if unknown:
+            raise ValueError(f"unknown scene config keys: {', '.join(unknown)}")
+        values = dict(values)
+        if "camera" in values:
+            values["camera"] = CameraConfig(**_tuples(values["camera"]))
+        if "score" in values:
+            values["score"] = ScoreThresholds(**values["score"])
+        if values.get("robot_mjcf") is not None:
+            values["robot_mjcf"] = Path(values["robot_mjcf"])
+        return cls(**values)
+
+
+def _tuples(values: dict[str, Any]) -> dict[str, Any]:
+    return {
+        key: tuple(value) if isinstance(value, list) else value for key, value in values.items()
+    }

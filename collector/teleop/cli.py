@@ -1,0 +1,108 @@
+"""`avil-collect`: teach the simulated UR5e to scoop in the browser and record demos.
+
+Starts the teleop page on the default scene (or the one the options name), prints its URL
+and serves until Ctrl-C. The page binds 127.0.0.1 only; another host needs `--allow-remote`
+because viser has no authentication and accepts any origin. Exit code 2 on bad input (one
+line on stderr, no traceback).
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import threading
+from collections.abc import Sequence
+from pathlib import Path
+
+from collector.recording import contract
+from collector.recording.types import RecordingError
+from collector.sim.conditions import BOWLS, FOODS, POSITIONS_M
+from collector.sim.scene_config import SceneConfig
+from collector.teleop.server import LOOPBACK_HOST, TeleopServer, TeleopServerConfig
+from collector.teleop.session import SessionConfig
+
+PROGRAM = "avil-collect"
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    arguments = _parser().parse_args(argv)
+    try:
+        config = config_from_arguments(arguments)
+        server = TeleopServer(config)
+    except (RecordingError, OSError, ValueError) as error:
+        print(f"{PROGRAM}: error: {error}", file=sys.stderr)
+        return 2
+    if config.host != LOOPBACK_HOST:
+        print(
+            f"{PROGRAM}: WARNING: serving on {config.host}: anyone who can reach this port "
+            "can drive the robot and write recordings (no authentication).",
+            file=sys.stderr,
+        )
+    for result in server.recovered:
+        print(f"recovered {result.partial_path.name}: {result.problem or 'ok'}")
+    print(f"avil-collect: recording into {config.session.folder}/")
+    print(f"Open {server.url} in a browser (Ctrl-C to quit).", flush=True)
+    server.start()
+    try:
+        threading.Event().wait()
+    except KeyboardInterrupt:
+        unsaved = server.session.recording_path
+        print("stopping" if unsaved is None else f"stopping; discarding {unsaved.name}")
+    finally:
+        server.close()
+    return 0
+
+
+def config_from_arguments(arguments: argparse.Namespace) -> TeleopServerConfig:
+    """The server config the options describe; a remote host without the flag is an error."""
+    if arguments.host != LOOPBACK_HOST and not arguments.allow_remote:
+        raise ValueError(
+            f"--host {arguments.host}: serving beyond this machine needs --allow-remote"
+        )
+    if not 0 < arguments.port < 65536:
+        raise ValueError(f"--port {arguments.port}: not a TCP port")
+    scene = SceneConfig(
+        bowl=arguments.bowl,
+        food=arguments.food,
+        position=arguments.position,
+        distractors=arguments.distractors,
+        seed=arguments.seed,
+    )
+    return TeleopServerConfig(
+        session=SessionConfig(folder=arguments.folder, operator=arguments.operator),
+        scene=scene,
+        host=arguments.host,
+        port=arguments.port,
+    )
+
+
+def _parser() -> argparse.ArgumentParser:
+    defaults = SceneConfig()
+    parser = argparse.ArgumentParser(prog=PROGRAM, description=__doc__.splitlines()[0])
+    parser.add_argument(
+        "folder",
+        nargs="?",
+        type=Path,
+        default=contract.DEFAULT_RECORDINGS_DIR,
+        help="recordings folder the episodes are written to (default: %(default)s)",
+    )
+    parser.add_argument("--port", type=int, default=8080, help="default: %(default)s")
+    parser.add_argument(
+        "--host", default=LOOPBACK_HOST, help="address to bind (default: %(default)s)"
+    )
+    parser.add_argument(
+        "--allow-remote",
+        action="store_true",
+        help="allow a --host other than 127.0.0.1 (the page has no authentication)",
+    )
+    parser.add_argument("--operator", default="operator", help="your name, in each recording")
+    parser.add_argument("--bowl", choices=tuple(BOWLS), default=defaults.bowl)
+    parser.add_argument("--food", choices=tuple(FOODS), default=defaults.food)
+    parser.add_argument("--position", choices=tuple(POSITIONS_M), default=defaults.position)
+    parser.add_argument("--distractors", action="store_true", help="objects beside the bowl")
+    parser.add_argument("--seed", type=int, default=defaults.seed)
+    return parser
+
+
+if __name__ == "__main__":
+    sys.exit(main())

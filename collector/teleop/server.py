@@ -1,0 +1,297 @@
+"""`TeleopServer`: the browser teleop page (viser) around a `TeleopSession`.
+
+Threads: viser calls the GUI and gizmo callbacks on its own threads; they only queue an
+`Action` or store the latest gizmo pose. One simulation thread owns the session: each
+60 Hz tick it applies the queued actions and the newest gizmo pose, steps the physics
+(recording when asked), sends the body and food poses to the page at `view_hz`, and the
+camera image and status at lower rates, then waits for the wall clock when it is ahead.
+"""
+
+from __future__ import annotations
+
+import queue
+import threading
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+
+import numpy as np
+import viser
+
+from collector.recording.catalog import list_recordings
+from collector.recording.recovery import RecoveryResult, recover_folder
+from collector.sim.camera_worker import CameraWorker
+from collector.sim.scene_config import SceneConfig
+from collector.teleop.gui import (
+    SCORE_OF_ACTION,
+    Action,
+    TeleopGui,
+    build_gui,
+    catalog_markdown,
+    key_label,
+    recovery_markdown,
+    status_markdown,
+)
+from collector.teleop.latency import LatencyLog
+from collector.teleop.limits import quat_to_rotation, rotation_to_quat
+from collector.teleop.realtime_pacer import RealTimePacer
+from collector.teleop.session import EpisodeState, SessionConfig, TeleopSession
+from collector.teleop.view import SceneView
+
+LOOPBACK_HOST = "127.0.0.1"
+
+
+@dataclass(frozen=True)
+class TeleopServerConfig:
+    """The page's server and its update rates."""
+
+    session: SessionConfig = field(default_factory=SessionConfig)
+    scene: SceneConfig = field(default_factory=SceneConfig)
+    host: str = LOOPBACK_HOST  # viser has no authentication: anything else is reachable
+    port: int = 8080
+    view_hz: float = 30.0  # body and food poses sent to the page
+    camera_view_hz: float = 5.0  # the camera image shown beside the 3D view
+    status_hz: float = 4.0
+    gizmo_scale_m: float = 0.15
+    view_from_m: tuple[float, float, float] = (0.55, 1.05, 0.60)  # the page's first viewpoint
+    view_at_m: tuple[float, float, float] = (-0.05, 0.42, 0.18)
+
+
+class TeleopServer:
+    """Serves the page and runs the simulation thread; `start()`, then `close()`."""
+
+    def __init__(self, config: TeleopServerConfig) -> None:
+        self.config = config
+        config.session.folder.mkdir(parents=True, exist_ok=True)
+        self.recovered: list[RecoveryResult] = recover_folder(config.session.folder)
+        self.session = TeleopSession(config.session, config.scene)
+        self.latency = LatencyLog()
+        self.server = viser.ViserServer(host=config.host, port=config.port, verbose=False)
+        self.server.scene.set_up_direction("+z")
+        self.server.initial_camera.position = config.view_from_m
+        self.server.initial_camera.look_at = config.view_at_m
+        self._actions: queue.Queue[Action] = queue.Queue()
+        self._gizmo_lock = threading.Lock()
+        self._gizmo_goal: tuple[np.ndarray, np.ndarray, float] | None = None
+        self._joint_goal: np.ndarray | None = None
+        self._snap_requested = threading.Event()
+        self._message = recovery_markdown(self.recovered)
+        self._stop = threading.Event()
+        self._thread = threading.Thread(target=self._run, name="teleop-sim", daemon=True)
+        self.pacer = RealTimePacer(self.session.sim.control_period_s)
+        self._draw_scene()
+        joint_range = self.session.ik.model.jnt_range[:6]
+        self.gui: TeleopGui = build_gui(
+            self.server, config.scene, joint_range, self._blank_image(), self.request
+        )
+        for slider in self.gui.joints:
+            slider.on_update(self._on_joint_slider)
+        self._sync_joint_sliders()
+        self._refresh_catalog()
+
+    @property
+    def url(self) -> str:
+        return f"http://{self.server.get_host()}:{self.server.get_port()}"
+
+    def start(self) -> None:
+        self._thread.start()
+
+    def request(self, action: Action) -> None:
+        """Queue an action for the simulation thread, as a button or shortcut does."""
+        self._actions.put(action)
+
+    def close(self) -> None:
+        """Stop the simulation thread, discard an unsaved episode, stop the server."""
+        self._stop.set()
+        if self._thread.is_alive():
+            self._thread.join()
+        self.session.close()
+        self._camera.close()
+        self.server.stop()
+
+    def _draw_scene(self) -> None:
+        session = self.session
+        self._view = SceneView(self.server, session.scene, session.sim.data)
+        self._camera = CameraWorker(session.scene, max_pending=1)
+        pos_m, rot = session.controller.goal_pose
+        self._gizmo = self.server.scene.add_transform_controls(
+            "/gizmo",
+            scale=self.config.gizmo_scale_m,
+            position=pos_m,
+            wxyz=rotation_to_quat(rot),
+            depth_test=False,
+        )
+        self._gizmo.on_update(self._on_gizmo)
+
+    def _redraw_scene(self) -> None:
+        self._view.remove()
+        self._camera.close()
+        self._gizmo.remove()
+        self._draw_scene()
+
+    def _on_gizmo(self, event: viser.TransformControlsEvent) -> None:
+        received_s = time.perf_counter()
+        pose = (np.array(event.target.position), quat_to_rotation(event.target.wxyz), received_s)
+        with self._gizmo_lock:
+            self._gizmo_goal = pose
+        if event.phase == "end":
+            self._snap_requested.set()
+
+    def _on_joint_slider(self, event: viser.GuiEvent) -> None:
+        if event.client is None:  # the server moving the sliders to follow the arm
+            return
+        goal = np.array([slider.value for slider in self.gui.joints], dtype=float)
+        with self._gizmo_lock:
+            self._joint_goal = goal
+
+    def _run(self) -> None:
+        session = self.session
+        rate_hz = session.scene.config.control_rate_hz
+        ticks_per_view = max(1, round(rate_hz / self.config.view_hz))
+        ticks_per_image = max(1, round(rate_hz / self.config.camera_view_hz))
+        ticks_per_status = max(1, round(rate_hz / self.config.status_hz))
+        tick = 0
+        pending_latency: list[tuple[float, float]] = []
+        while not self._stop.is_set():
+            started_s = time.perf_counter()
+            self._apply_actions()
+            received_s = self._apply_goals()
+            session.tick()
+            if received_s is not None:
+                pending_latency.append((received_s, time.perf_counter()))
+            if tick % ticks_per_view == 0:
+                self._view.update(session.sim.data)
+                if session.controller.joint_goal_active or self._snap_requested.is_set():
+                    self._snap_requested.clear()
+                    self._snap_gizmo()
+                sent_s = time.perf_counter()
+                for received, applied in pending_latency:
+                    self.latency.add(applied - received, sent_s - received)
+                pending_latency.clear()
+            if tick % ticks_per_image == 0:
+                self._update_camera()
+            if tick % ticks_per_status == 0:
+                self._update_status()
+            self.latency.add_tick(time.perf_counter() - started_s)
+            tick += 1
+            self.pacer.wait()
+
+    def _apply_goals(self) -> float | None:
+        """Hand the newest gizmo or slider goal to the controller; its receive time, if new."""
+        with self._gizmo_lock:
+            gizmo, self._gizmo_goal = self._gizmo_goal, None
+            joints, self._joint_goal = self._joint_goal, None
+        controller = self.session.controller
+        if joints is not None:
+            controller.set_joint_goal(joints)
+        if gizmo is None:
+            return None
+        pos_m, rot, received_s = gizmo
+        controller.set_goal_pose(pos_m, rot)
+        return received_s
+
+    def _apply_actions(self) -> None:
+        while True:
+            try:
+                action = self._actions.get_nowait()
+            except queue.Empty:
+                return
+            try:
+                self._apply(action)
+            except (RuntimeError, ValueError) as error:
+                self._message = f"⚠️ {error}"
+
+    def _apply(self, action: Action) -> None:
+        session, gui = self.session, self.gui
+        if action in SCORE_OF_ACTION:
+            gui.score.value = SCORE_OF_ACTION[action]
+            return
+        if action is Action.TOGGLE_RECORDING:
+            if session.state is EpisodeState.RECORDING:
+                score = session.stop()
+                self._message = (
+                    f"Stopped: automatic score {score:g}. "
+                    f"Save [{key_label(Action.SAVE)}] or discard [{key_label(Action.DISCARD)}]."
+                )
+                gui.toggle_button.label = f"Start recording [{key_label(Action.TOGGLE_RECORDING)}]"
+                return
+            if session.state is EpisodeState.REVIEW:
+                raise RuntimeError(
+                    f"save [{key_label(Action.SAVE)}] or discard [{key_label(Action.DISCARD)}] "
+                    "the stopped episode first"
+                )
+            self._restart(session.start)
+            gui.toggle_button.label = f"Stop recording [{key_label(Action.TOGGLE_RECORDING)}]"
+            self._message = "Recording."
+        elif action is Action.SAVE:
+            override = gui.score_override
+            path = session.save(override)
+            gui.score.value = "auto"
+            scored = "" if override is None else f", override {override:g}"
+            self._message = f"Saved {path.name} (score {session.last_auto_score:g}{scored})"
+            self._refresh_catalog()
+        elif action is Action.DISCARD:
+            session.discard()
+            gui.toggle_button.label = f"Start recording [{key_label(Action.TOGGLE_RECORDING)}]"
+            self._message = "Discarded."
+        elif action is Action.RERECORD:
+            self._restart(session.rerecord)
+            gui.toggle_button.label = f"Stop recording [{key_label(Action.TOGGLE_RECORDING)}]"
+            self._message = "Recording again."
+        elif action is Action.RESET:
+            if gui.randomise.value and session.state is EpisodeState.IDLE:
+                gui.seed.value = int(np.random.default_rng().integers(0, 1_000_000))
+            self._restart(session.reset)
+            self._message = "Scene reset."
+
+    def _restart(self, begin: Callable[[SceneConfig], object]) -> None:
+        """Run `begin(scene_config)` (a reset or a start) and redraw if the scene changed."""
+        scene_before = self.session.scene
+        begin(self.gui.scene_config(self.session.scene_config))
+        if self.session.scene is not scene_before:
+            self._redraw_scene()
+            self.pacer = RealTimePacer(self.session.sim.control_period_s)
+        self._snap_gizmo()
+        self._sync_joint_sliders()
+
+    def _snap_gizmo(self) -> None:
+        """Put the gizmo on the (clamped) goal, after a release or a reset."""
+        pos_m, rot = self.session.controller.goal_pose
+        self._gizmo.position = pos_m
+        self._gizmo.wxyz = rotation_to_quat(rot)
+
+    def _sync_joint_sliders(self) -> None:
+        for slider, value in zip(self.gui.joints, self.session.sim.joint_targets_rad, strict=True):
+            slider.value = float(value)
+
+    def _update_camera(self) -> None:
+        """Show the camera: while recording, the recorder's own newest frame (no second
+        render); otherwise a frame rendered for the view."""
+        recorded = self.session.recorded_frame_rgb
+        if recorded is not None:
+            self.gui.camera.image = recorded
+            return
+        frames = self._camera.ready()
+        if frames:
+            self.gui.camera.image = frames[-1].rgb
+        self._camera.submit(0, self.session.sim.data)
+
+    def _update_status(self) -> None:
+        session = self.session
+        self.gui.status.content = status_markdown(
+            session.state.value,
+            session.recording_s,
+            session.frames_written,
+            self.pacer.real_time_factor,
+            session.auto_score,
+            self._message,
+        )
+        if not session.controller.joint_goal_active:  # leave the sliders to the operator
+            self._sync_joint_sliders()
+
+    def _refresh_catalog(self) -> None:
+        self.gui.catalog.content = catalog_markdown(list_recordings(self.config.session.folder))
+
+    def _blank_image(self) -> np.ndarray:
+        camera = self.session.scene.config.camera
+        return np.zeros((camera.height_px, camera.width_px, 3), dtype=np.uint8)

@@ -1,0 +1,57 @@
+"""The AVIL rollout policy keeps the servos' lead over the measured joints, within a bound,
+on the real arm under gravity."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from avil_model.evaluation.avil_rollout_policy import AvilRolloutPolicy
+from avil_model.evaluation.rollout import Observation
+from collector.sim.feeding_sim import FeedingSim
+from collector.sim.scene import build_scene
+from collector.sim.scene_config import SceneConfig
+
+FRAMES = 90  # 3 s at the camera rate
+IMAGE = np.zeros((48, 64, 3), np.uint8)
+
+
+class PredictsNoMotion:
+    """A trained policy's `predict` that says the joints stay where they are."""
+
+    def predict(self, rgb: np.ndarray, joint_history_rad: np.ndarray) -> np.ndarray:
+        return np.repeat(joint_history_rad[-1:], 2, axis=0)
+
+
+def hold_for_frames(policy: AvilRolloutPolicy | None) -> np.ndarray:
+    """Joint drift (6,) rad after FRAMES frames of commanding `policy`, or, with None, of
+    commanding the measured joints themselves."""
+    sim = FeedingSim(build_scene(SceneConfig(bowl="TG", food="granular", position="P1")))
+    start_rad = sim.joint_positions_rad
+    ticks_per_frame = round(sim.scene.config.control_rate_hz / 30)
+    if policy is not None:
+        policy.start(sim)
+    for frame in range(FRAMES):
+        measured = sim.joint_positions_rad
+        history = np.repeat(measured[None], 4, axis=0)
+        target = measured if policy is None else policy.act(Observation(frame, IMAGE, history, sim))
+        for _ in range(ticks_per_frame):
+            sim.step(target)
+    return sim.joint_positions_rad - start_rad
+
+
+def test_predicting_no_motion_holds_the_arm_where_commanding_positions_lets_it_sag() -> None:
+    sag_rad = np.abs(hold_for_frames(None)).max()
+    drift_rad = np.abs(hold_for_frames(AvilRolloutPolicy(PredictsNoMotion()))).max()
+    assert sag_rad > 0.005
+    assert drift_rad < 0.1 * sag_rad
+
+
+def test_the_lead_is_bounded_so_a_held_back_arm_never_winds_up() -> None:
+    sim = FeedingSim(build_scene(SceneConfig(bowl="TG", food="granular", position="P1")))
+    policy = AvilRolloutPolicy(PredictsNoMotion(), max_lead_rad=0.1)
+    policy.start(sim)
+    held_back = sim.joint_positions_rad - np.array([0.5, -0.5, 0.05, 0.0, 0.0, 0.0])
+    history = np.repeat(held_back[None], 4, axis=0)
+    for frame in range(3):
+        command = policy.act(Observation(frame, IMAGE, history, sim))
+    np.testing.assert_allclose(command - held_back, [0.1, -0.1, 0.05, 0.0, 0.0, 0.0], atol=1e-3)

@@ -1,0 +1,126 @@
+"""Stage 1's augmentation: channels reordered and tinted per image with no pixel moved;
+image and mask zoomed together about the bowl; the bowl's ellipse painted."""
+
+from __future__ import annotations
+
+import itertools
+
+import torch
+
+from avil_model.data.bowl_paint import BowlPaint, elliptic_radius
+from avil_model.data.colour_jitter import ColourJitter
+from avil_model.data.zoom_jitter import ZoomJitter, mask_centre
+
+
+def three_channel_images(batch: int) -> torch.Tensor:
+    """Images whose channels are differently ordered ramps in 0.1-0.7 (no jitter below
+    clips them): each channel is identifiable in the output."""
+    ramp = torch.linspace(0.0, 0.2, 12 * 16)
+    patterns = (ramp, ramp.flip(0), ramp.reshape(16, 12).T.flatten())
+    channels = torch.stack([0.1 + 0.2 * c + p for c, p in enumerate(patterns)]).reshape(3, 12, 16)
+    return channels.expand(batch, 3, 12, 16).clone()
+
+
+def source_channel(output: torch.Tensor, image: torch.Tensor) -> int:
+    """The input channel `output` (H, W) is an affine copy of (correlation 1)."""
+    correlations = [
+        torch.corrcoef(torch.stack([output.flatten(), channel.flatten()]))[0, 1]
+        for channel in image
+    ]
+    matches = [index for index, value in enumerate(correlations) if value > 0.9999]
+    assert len(matches) == 1, correlations
+    return matches[0]
+
+
+def test_each_image_gets_a_channel_order_and_gains_but_keeps_its_pixels() -> None:
+    torch.manual_seed(0)
+    images = three_channel_images(48)
+    jittered = ColourJitter(gain_range=(0.8, 1.2), brightness=0.05)(images)
+    assert jittered.shape == images.shape and jittered.min() >= 0 and jittered.max() <= 1
+    orders = set()
+    for output, image in zip(jittered, images, strict=True):
+        order = tuple(source_channel(channel, image) for channel in output)
+        assert sorted(order) == [0, 1, 2]
+        orders.add(order)
+        gains = [
+            (output[c].max() - output[c].min()) / (image[s].max() - image[s].min())
+            for c, s in enumerate(order)
+        ]
+        assert all(0.8 - 1e-4 <= float(gain) <= 1.2 + 1e-4 for gain in gains)
+    assert orders == set(itertools.permutations(range(3)))
+
+
+def test_the_draw_follows_torch_s_rng_so_a_resumed_run_repeats_it() -> None:
+    images = three_channel_images(4)
+    torch.manual_seed(7)
+    first = ColourJitter()(images)
+    torch.manual_seed(7)
+    assert torch.equal(ColourJitter()(images), first)
+    assert not torch.equal(ColourJitter()(images), first)
+
+
+def test_zoom_scales_image_and_mask_together_about_the_bowl() -> None:
+    images = torch.zeros(2, 3, 72, 96)
+    masks = torch.zeros(2, 1, 72, 96)
+    masks[:, :, 20:34, 30:50] = 1.0
+    images[:, 1:2] = masks  # the bowl is green, the rest black
+    torch.manual_seed(0)
+
+    zoomed, zoomed_masks = ZoomJitter(scale_range=(1.3, 1.3))(images, masks)
+
+    area = zoomed_masks.sum(dim=(1, 2, 3))
+    torch.testing.assert_close(area, torch.full((2,), 14 * 20 * 1.3**2), rtol=0.03, atol=0)
+    torch.testing.assert_close(mask_centre(zoomed_masks), mask_centre(masks), atol=0.01, rtol=0)
+    green = zoomed[:, 1:2] > 0.5
+    assert torch.equal(green, zoomed_masks.bool())
+
+
+def test_bowl_paint_paints_only_the_ellipse_inside_the_box_and_leaves_the_mask() -> None:
+    images = torch.rand(3, 3, 72, 96)
+    masks = torch.zeros(3, 1, 72, 96)
+    masks[:2, :, 20:34, 30:50] = 1.0  # the third image has no labeled bowl
+    torch.manual_seed(0)
+
+    paint = BowlPaint(probability=1.0, opacity_range=(1.0, 1.0), opening_range=(0.0, 0.0))
+    painted = paint(images, masks)
+
+    ellipse = elliptic_radius(masks) <= 1.0
+    assert ellipse[0, 0, 27, 40] and not ellipse[0, 0, 20, 30]  # centre in, corner out
+    area = ellipse[0].sum().float()
+    torch.testing.assert_close(area, torch.tensor(torch.pi * 7 * 10), rtol=0.03, atol=0)
+    assert ellipse[2].sum() == 0
+    outside = ~ellipse.expand_as(images)
+    assert torch.equal(painted[outside], images[outside])
+    inside = painted[0][:, ellipse[0, 0]]
+    colour = inside / (0.6 + 0.8 * images[0].mean(dim=0)[ellipse[0, 0]])  # shaded by the image
+    unclipped = (inside < 1.0).all(dim=0)
+    assert torch.allclose(colour[:, unclipped], colour[:, unclipped][:, :1], atol=1e-5)
+
+
+def test_bowl_paint_keeps_the_opening_where_an_opaque_bowl_shows_its_food() -> None:
+    images = torch.rand(2, 3, 72, 96)
+    masks = torch.zeros(2, 1, 72, 96)
+    masks[:, :, 20:34, 30:50] = 1.0
+    torch.manual_seed(0)
+
+    paint = BowlPaint(probability=1.0, opacity_range=(1.0, 1.0), opening_range=(0.5, 0.5))
+    painted = paint(images, masks)
+
+    radius = elliptic_radius(masks).expand_as(images)
+    changed = painted != images
+    assert not changed[radius <= 0.5].any()
+    ring = (radius > 0.5) & (radius <= 1.0)
+    assert changed[ring].float().mean() > 0.95  # all but pixels whose paint equals them
+
+
+def test_bowl_paint_leaves_images_it_does_not_draw_and_repeats_on_resume() -> None:
+    images = torch.rand(64, 3, 24, 32)
+    masks = torch.zeros(64, 1, 24, 32)
+    masks[:, :, 6:18, 8:24] = 1.0
+    assert torch.equal(BowlPaint(probability=0.0)(images, masks), images)
+    torch.manual_seed(5)
+    first = BowlPaint()(images, masks)
+    changed = (first != images).flatten(1).any(dim=1).float().mean()
+    assert 0.3 < float(changed) < 0.7  # about half the images painted
+    torch.manual_seed(5)
+    assert torch.equal(BowlPaint()(images, masks), first)
