@@ -19,7 +19,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-JOINT_COUNT = 6  # UR5e joints, collector.recording.contract.JOINT_NAMES order
+from collector.recording import contract
 
 
 @dataclass(frozen=True)
@@ -72,10 +72,8 @@ class ConditionFilter:
     def accepts(self, scene_config: dict[str, Any]) -> bool:
         return all(
             not wanted or scene_config.get(key) in wanted
-            for key, wanted in (
-                ("bowl", self.bowls),
-                ("food", self.foods),
-                ("position", self.positions),
+            for key, wanted in zip(
+                contract.CONDITION_KEYS, (self.bowls, self.foods, self.positions), strict=True
             )
         )
 

@@ -18,7 +18,7 @@ import numpy as np
 import torch
 
 from avil_model.network.avil_network import attention_centroid
-from avil_model.network.inference import load_policy
+from avil_model.network.predictor import load_predictor
 from collector.sim.bowl_box import bowl_box_px
 from collector.sim.conditions import BOWLS, FOODS
 from collector.sim.feeding_sim import FeedingSim
@@ -69,7 +69,7 @@ def conditions() -> dict[str, list[SceneConfig]]:
 def main() -> None:
     if len(sys.argv) != 2:
         raise SystemExit(__doc__)
-    policy = load_policy(Path(sys.argv[1]))
+    policy = load_predictor(Path(sys.argv[1]))
     own = policy.config.argmax_tolerance
     tolerances = sorted({*TOLERANCES, own})
     zero_shot_errors = []

@@ -21,7 +21,7 @@ import torch
 from bench_rollout_bowl_offset import DOWN_BELOW_RIM_M, SEEDS, print_placement_fit
 
 from avil_model.evaluation.rollout import RolloutConfig
-from avil_model.network.inference import load_policy
+from avil_model.network.predictor import load_predictor
 from collector.sim.bowl import rim_height_m
 from collector.sim.bowl_box import bowl_box_px
 from collector.sim.conditions import POSITIONS_M
@@ -41,7 +41,7 @@ def main() -> None:
     if not 2 <= len(sys.argv) <= 3:
         raise SystemExit(__doc__)
     position = sys.argv[2] if len(sys.argv) > 2 else "P1"
-    policy = load_policy(Path(sys.argv[1]))
+    policy = load_predictor(Path(sys.argv[1]))
     rollout = RolloutConfig()
     nominal_m = np.array(POSITIONS_M[position])
     jitters_m, offsets_m = [], []

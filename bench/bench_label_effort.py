@@ -29,7 +29,7 @@ from recording_bench_episode import write_episode
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # the tests' browser helper
 
-from collector.sim.bowl_box import BoxPx
+from collector.recording.types import BoxPx
 from labeler.masks import frame_boxes
 from tests.chromium import chromium_context
 

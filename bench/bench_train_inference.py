@@ -19,7 +19,7 @@ from train_bench_setup import add_network_arguments, network_from
 
 from avil_model.data.samples import JointNormalization
 from avil_model.network.avil_network import AvilNetwork
-from avil_model.network.inference import Policy
+from avil_model.network.predictor import Policy
 
 
 def main() -> None:

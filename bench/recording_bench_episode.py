@@ -13,11 +13,9 @@ from pathlib import Path
 
 import numpy as np
 
-from collector.recording.types import SpoonTipPose
+from collector.recording.types import BoxPx, FoodState, SpoonTipPose
 from collector.recording.writer import EpisodeWriter, EpisodeWriterConfig
-from collector.sim.bowl_box import BoxPx
-from collector.sim.camera import CameraIntrinsics
-from collector.sim.food_state import FoodState
+from collector.sim.camera import intrinsics_from_config
 from collector.sim.scene_config import CameraConfig, SceneConfig
 
 CAMERA_HZ = 30.0
@@ -60,7 +58,7 @@ def write_episode(
         name=name,
         operator="expert:benchmark",
         scene_config=scene.to_dict(),
-        camera=CameraIntrinsics.from_config(scene.camera),
+        camera=intrinsics_from_config(scene.camera),
         camera_hz=CAMERA_HZ,
     )
     fixed_box = BoxPx(0.3 * width_px, 0.4 * height_px, 0.6 * width_px, 0.7 * height_px)

@@ -7,7 +7,7 @@ from dataclasses import dataclass
 from enum import StrEnum
 from typing import Any
 
-from collector.sim.bowl_box import BoxPx
+from collector.recording.types import BoxPx
 
 DEFAULT_CLASS = "bowl"
 MAX_CLASS_NAME_CHARS = 64

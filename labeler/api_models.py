@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from pydantic import BaseModel, ConfigDict, Field
 
-from collector.sim.bowl_box import BoxPx
+from collector.recording.types import BoxPx
 from labeler.annotation import BoxSource, LabeledBox, box_problem
 from labeler.export import ExportFormat
 

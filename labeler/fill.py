@@ -13,7 +13,7 @@ from __future__ import annotations
 from collections.abc import Mapping
 from dataclasses import replace
 
-from collector.sim.bowl_box import BoxPx
+from collector.recording.types import BoxPx
 from labeler.annotation import BoxSource, FrameAnnotation, LabeledBox
 from labeler.store import AnnotationStore
 

@@ -17,7 +17,7 @@ from pathlib import Path
 import numpy as np
 
 from collector.recording.reader import open_recording
-from collector.sim.bowl_box import BoxPx
+from collector.recording.types import BoxPx
 from labeler.annotation import DEFAULT_CLASS
 from labeler.recording_paths import recording_id
 from labeler.store import AnnotationStore, default_db_path

@@ -9,7 +9,7 @@ from dataclasses import replace
 from pathlib import Path
 
 from collector.recording.reader import Recording, open_recording
-from collector.sim.bowl_box import BoxPx
+from collector.recording.types import BoxPx
 from labeler.annotation import DEFAULT_CLASS, BoxSource, FrameAnnotation, LabeledBox
 from labeler.recording_paths import recording_id
 from labeler.store import AnnotationStore, default_db_path

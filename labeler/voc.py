@@ -15,7 +15,7 @@ from dataclasses import dataclass
 from defusedxml import ElementTree as SafeElementTree
 from defusedxml.common import DefusedXmlException
 
-from collector.sim.bowl_box import BoxPx
+from collector.recording.types import BoxPx
 
 
 @dataclass(frozen=True)

@@ -12,10 +12,8 @@ from pathlib import Path
 import numpy as np
 
 from avil_model.config import NetworkConfig, TrainConfig
-from collector.recording.types import SpoonTipPose
+from collector.recording.types import BoxPx, FoodState, SpoonTipPose
 from collector.recording.writer import EpisodeWriter
-from collector.sim.bowl_box import BoxPx
-from collector.sim.food_state import FoodState
 from collector.sim.scene_config import SceneConfig
 from labeler.preannotate import preannotate_from_ground_truth, verify_frames
 from tests.recording_helpers import camera, writer_config

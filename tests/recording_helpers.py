@@ -12,11 +12,8 @@ from mcap_protobuf.schema import register_schema
 from collector.recording import contract
 from collector.recording import messages as recording_messages
 from collector.recording.metadata import EpisodeInfo, start_records
-from collector.recording.types import Outcome, SpoonTipPose
+from collector.recording.types import BoxPx, CameraIntrinsics, FoodState, Outcome, SpoonTipPose
 from collector.recording.writer import EpisodeWriter, EpisodeWriterConfig
-from collector.sim.bowl_box import BoxPx
-from collector.sim.camera import CameraIntrinsics
-from collector.sim.food_state import FoodState
 from collector.sim.scene_config import SceneConfig
 
 CAMERA_HZ = 30.0

@@ -7,7 +7,7 @@ from pathlib import Path
 
 import numpy as np
 
-from collector.sim.bowl_box import BoxPx
+from collector.recording.types import BoxPx
 from labeler.masks import frame_boxes, frame_masks
 
 

@@ -22,10 +22,9 @@ from pathlib import Path
 
 import numpy as np
 
-from avil_model.config import JOINT_COUNT
 from avil_model.evaluation.rollout import Observation
-from avil_model.network.inference import Policy as TrainedPolicy
-from avil_model.network.inference import load_policy
+from avil_model.network.predictor import AvilPredictor, load_predictor
+from collector.recording.contract import JOINT_COUNT
 from collector.sim.feeding_sim import FeedingSim
 
 MAX_LEAD_RAD = 0.1  # above the expert's largest lead (0.067 rad)
@@ -37,14 +36,14 @@ class AvilRolloutPolicy:
 
     needs_camera = True
 
-    def __init__(self, policy: TrainedPolicy, max_lead_rad: float = MAX_LEAD_RAD) -> None:
+    def __init__(self, policy: AvilPredictor, max_lead_rad: float = MAX_LEAD_RAD) -> None:
         self.policy = policy
         self.max_lead_rad = max_lead_rad
         self._command_rad = np.zeros(JOINT_COUNT)
 
     @classmethod
     def from_checkpoint(cls, checkpoint_dir: Path) -> AvilRolloutPolicy:
-        return cls(load_policy(checkpoint_dir))
+        return cls(load_predictor(checkpoint_dir))
 
     def start(self, sim: FeedingSim) -> None:
         """The first command's lead is the servos' own at the start pose."""

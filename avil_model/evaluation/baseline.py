@@ -18,12 +18,13 @@ import numpy as np
 
 from avil_model.evaluation.rollout import Observation
 from collector.expert.scoop import cup_rotation
+from collector.recording.contract import DEFAULT_CAMERA_HZ, JOINT_NAMES
 from collector.sim.bowl_box import bowl_box_px
 from collector.sim.feeding_sim import FeedingSim
 from collector.sim.ik import SpoonIK
 from collector.sim.scene import Scene
 
-_WRIST_2 = 4  # index in JOINT_NAMES
+_WRIST_2 = JOINT_NAMES.index("wrist_2_joint")
 
 
 @dataclass(frozen=True)
@@ -62,7 +63,9 @@ class BaselinePolicy:
 
     needs_camera = False
 
-    def __init__(self, config: BaselineConfig | None = None, camera_hz: float = 30.0) -> None:
+    def __init__(
+        self, config: BaselineConfig | None = None, camera_hz: float = DEFAULT_CAMERA_HZ
+    ) -> None:
         self.config = config or BaselineConfig()
         self.frame_period_s = 1.0 / camera_hz
         self._ik = SpoonIK()

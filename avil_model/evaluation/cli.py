@@ -18,6 +18,7 @@ from avil_model.evaluation.report import write_report
 from avil_model.evaluation.rollout import RolloutConfig
 from avil_model.evaluation.runner import EvaluationConfig, run_evaluation
 from avil_model.training.trained_conditions import trained_conditions
+from collector.recording import contract
 
 EXIT_BAD_INPUT = 2
 _DETECTOR_NOTE = (
@@ -32,7 +33,7 @@ def parse_config(argv: Sequence[str] | None = None) -> EvaluationConfig:
     parser.add_argument("--trials", type=int, default=GridSpec.trials, help="trials per condition")
     parser.add_argument("--workers", type=int, default=2, help="parallel worker processes")
     parser.add_argument("--method", action="append", choices=METHODS, help="default: both")
-    for name in ("bowl", "food", "position"):
+    for name in contract.CONDITION_KEYS:
         parser.add_argument(f"--{name}", action="append", default=[], help=f"only this {name}")
     parser.add_argument("--no-distractor-test", action="store_true")
     parser.add_argument("--seed", type=int, default=0, help="base seed of the trial scenes")

@@ -20,6 +20,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 
 from avil_model.evaluation.grid import DISTRACTOR_TEST_BOWL, DISTRACTOR_TEST_POSITION
+from collector.recording import contract
 
 PAPER_RATIOS: dict[str, dict[str, str]] = {
     "bowl": {"TG": "2.5", "PS": "1.8", "PM": "2.1", "PL": "2.2"},
@@ -28,7 +29,7 @@ PAPER_RATIOS: dict[str, dict[str, str]] = {
 }
 """AVIL / baseline success ratios as the seed paper's text states them (real UR5e)."""
 
-_GROUP_KEYS = ("bowl", "food", "position")
+_GROUP_KEYS = contract.CONDITION_KEYS
 
 
 def _mean(rows: Iterable[dict[str, Any]]) -> float | None:

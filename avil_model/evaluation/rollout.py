@@ -20,6 +20,7 @@ import mujoco
 import numpy as np
 
 from avil_model.evaluation.rollout_strip import STRIP_PERIOD_S, write_strip
+from collector.recording.contract import DEFAULT_CAMERA_HZ
 from collector.sim.bowl import rim_height_m
 from collector.sim.feeding_sim import FeedingSim
 from collector.sim.render import SceneCamera, pose_at
@@ -31,7 +32,7 @@ from collector.sim.scene_config import SceneConfig
 class RolloutConfig:
     """When a rollout ends and how it is sampled."""
 
-    camera_hz: float = 30.0  # policy steps per simulated second (the recording rate)
+    camera_hz: float = DEFAULT_CAMERA_HZ  # policy steps per simulated second (the recording rate)
     history_length: int = 4  # k: joint vectors the policy sees
     timeout_s: float = 20.0  # simulated seconds before a trial is cut off
     lift_clearance_m: float = 0.05  # cup this far above the rim counts as lifted out

@@ -29,7 +29,8 @@ import numpy as np
 import torch
 from torch import nn
 
-from avil_model.config import JOINT_COUNT, NetworkConfig
+from avil_model.config import NetworkConfig
+from collector.recording.contract import JOINT_COUNT
 
 
 class SpatialAttention(nn.Module):

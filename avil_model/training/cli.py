@@ -18,6 +18,7 @@ from typing import NoReturn
 from avil_model.config import ConditionFilter, NetworkConfig, TrainConfig
 from avil_model.errors import TrainingDiverged, TrainingInputError
 from avil_model.training.train import train
+from collector.recording import contract
 
 EXIT_BAD_INPUT = 2
 EXIT_DIVERGED = 1
@@ -76,7 +77,7 @@ def parse_config(argv: Sequence[str] | None = None) -> TrainConfig:
         help="torch CPU threads per process (default: cores / processes, or 1 when the "
         "machine is already busy: there 1 thread is many times faster)",
     )
-    for name in ("bowl", "food", "position"):
+    for name in contract.CONDITION_KEYS:
         parser.add_argument(f"--{name}", action="append", default=[], help=f"train on this {name}")
     parser.add_argument("--verified-only", action="store_true", help="only verified labels")
     parser.add_argument(

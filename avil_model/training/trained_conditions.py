@@ -7,17 +7,17 @@ from typing import Any
 
 from avil_model.errors import CheckpointError
 from avil_model.training.checkpoint import read_model
+from collector.recording import contract
 
 TRAINED_CONDITIONS_KEY = "training_conditions"
 """Sidecar key: {"bowl": [...], "food": [...], "position": [...]} of the training episodes."""
-_CONDITION_KEYS = ("bowl", "food", "position")
 
 
 def conditions_of(scene_configs: list[dict[str, Any]]) -> dict[str, list[str]]:
     """The sorted distinct bowls, foods and positions of some episodes' scene configs."""
     return {
         key: sorted({str(config[key]) for config in scene_configs if key in config})
-        for key in _CONDITION_KEYS
+        for key in contract.CONDITION_KEYS
     }
 
 
@@ -30,4 +30,4 @@ def trained_conditions(checkpoint_dir: Path) -> dict[str, list[str]]:
             f"{checkpoint_dir}: the checkpoint does not say what it was trained on; "
             "retrain it with this avil-train"
         )
-    return {key: list(conditions.get(key, [])) for key in _CONDITION_KEYS}
+    return {key: list(conditions.get(key, [])) for key in contract.CONDITION_KEYS}

@@ -15,6 +15,7 @@ from pathlib import Path
 
 import numpy as np
 
+from collector.recording.contract import DEFAULT_CAMERA_HZ
 from collector.recording.types import Outcome, SpoonTipPose
 from collector.recording.writer import EpisodeWriter, EpisodeWriterConfig
 from collector.sim.bowl_box import bowl_box_px
@@ -30,7 +31,7 @@ class RecorderConfig:
     folder: Path  # the recordings folder
     name: str  # file name without suffix
     operator: str  # a person's name, or "expert:<name>"
-    camera_hz: float = 30.0  # must divide the control rate
+    camera_hz: float = DEFAULT_CAMERA_HZ  # must divide the control rate
     jpeg_quality: int = 90  # 0-100
 
 

@@ -20,9 +20,9 @@ import numpy as np
 
 from collector.capture.episode_recorder import EpisodeRecorder, RecorderConfig
 from collector.expert.scoop import ScoopParams, run_scoop
-from collector.recording.types import Outcome
+from collector.recording.contract import DEFAULT_CAMERA_HZ
+from collector.recording.types import FoodState, Outcome
 from collector.sim.feeding_sim import FeedingSim
-from collector.sim.food_state import FoodState
 from collector.sim.ik import SpoonIK
 from collector.sim.scene import build_scene
 from collector.sim.scene_config import SceneConfig
@@ -63,7 +63,7 @@ class ExpertConfig:
     # trained on unpushed demos drifts off the path and never comes back.
     push_rad: float = 0.04
     ranges: ScoopRanges = dataclasses.field(default_factory=ScoopRanges)
-    camera_hz: float = 30.0  # must divide the scene's control rate
+    camera_hz: float = DEFAULT_CAMERA_HZ  # must divide the scene's control rate
     operator: str = EXPERT_OPERATOR
 
     def __post_init__(self) -> None:

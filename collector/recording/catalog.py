@@ -49,9 +49,9 @@ def _listing(path: Path) -> RecordingListing:
             scene = recording.scene_config
             return RecordingListing(
                 path=path,
-                bowl=scene.get("bowl"),
-                food=scene.get("food"),
-                position=scene.get("position"),
+                bowl=scene.get(contract.SCENE_KEY_BOWL),
+                food=scene.get(contract.SCENE_KEY_FOOD),
+                position=scene.get(contract.SCENE_KEY_POSITION),
                 frame_count=len(recording),
                 duration_s=recording.duration_s,
                 end_status=recording.metadata.end_status,

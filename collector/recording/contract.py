@@ -23,6 +23,21 @@ JOINT_NAMES: tuple[str, ...] = (
     "wrist_3_joint",
 )
 """The six UR5e joints, in the order every joint vector uses (base to flange)."""
+JOINT_COUNT: int = len(JOINT_NAMES)
+
+DEFAULT_CAMERA_HZ: float = 30.0
+"""Camera frames per second of time (simulated in simulation) unless a station says otherwise."""
+DEFAULT_CONTROL_HZ: float = 60.0
+"""Joint-target updates per second unless a station says otherwise; a multiple of the camera's."""
+
+# Scene-config keys (`collector.sim.SceneConfig` fields of the same names) that readers of a
+# recording's `METADATA_SCENE_CONFIG` use to tell its conditions apart.
+SCENE_KEY_BOWL = "bowl"
+SCENE_KEY_FOOD = "food"
+SCENE_KEY_POSITION = "position"
+SCENE_KEY_DISTRACTORS = "distractors"
+CONDITION_KEYS: tuple[str, ...] = (SCENE_KEY_BOWL, SCENE_KEY_FOOD, SCENE_KEY_POSITION)
+"""The conditions an episode is filed under: bowl, food, position."""
 
 FORMAT_VERSION: int = 1
 """The recording format this code writes. Bump it when the contract changes."""

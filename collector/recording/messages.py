@@ -32,10 +32,7 @@ from google.protobuf import descriptor_pb2, descriptor_pool, message_factory
 from google.protobuf.timestamp_pb2 import Timestamp
 
 from collector.recording import contract
-from collector.recording.types import SpoonTipPose
-from collector.sim.bowl_box import BoxPx
-from collector.sim.camera import CameraIntrinsics
-from collector.sim.food_state import FoodState
+from collector.recording.types import BoxPx, CameraIntrinsics, FoodState, SpoonTipPose
 
 _BOX_COLOR = Color(r=1.0, g=0.85, b=0.0, a=1.0)
 _BOX_THICKNESS_PX = 2.0

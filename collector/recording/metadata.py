@@ -15,8 +15,7 @@ from pathlib import Path
 from typing import Any
 
 from collector.recording import contract as c
-from collector.recording.types import Outcome, RecordingError
-from collector.sim.camera import CameraIntrinsics
+from collector.recording.types import CameraIntrinsics, Outcome, RecordingError
 
 
 @dataclass(frozen=True)

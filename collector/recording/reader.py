@@ -28,10 +28,13 @@ from mcap.exceptions import McapError
 from collector.recording import contract, messages
 from collector.recording.index import FrameIndex, build_frame_index, open_seeking_reader
 from collector.recording.metadata import RecordingMetadata, parse_metadata
-from collector.recording.types import RecordingError, SpoonTipPose
-from collector.sim.bowl_box import BoxPx
-from collector.sim.camera import CameraIntrinsics
-from collector.sim.food_state import FoodState
+from collector.recording.types import (
+    BoxPx,
+    CameraIntrinsics,
+    FoodState,
+    RecordingError,
+    SpoonTipPose,
+)
 
 _Result = TypeVar("_Result")
 _MCAP_READ_ERRORS = (McapError, struct.error, ValueError, EOFError)

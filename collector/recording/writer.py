@@ -40,10 +40,7 @@ from collector.recording.metadata import (
     utc_now_iso,
 )
 from collector.recording.stop_signals import atomic_against_stop_signals
-from collector.recording.types import Outcome, SpoonTipPose
-from collector.sim.bowl_box import BoxPx
-from collector.sim.camera import CameraIntrinsics
-from collector.sim.food_state import FoodState
+from collector.recording.types import BoxPx, CameraIntrinsics, FoodState, Outcome, SpoonTipPose
 
 DEFAULT_COMPRESSION = CompressionType.NONE
 """JPEG payloads barely compress; uncompressed chunks write and read fastest."""
@@ -58,8 +55,8 @@ class EpisodeWriterConfig:
     operator: str  # a person's name, or "expert:<name>" for a scripted expert
     scene_config: dict[str, Any]  # SceneConfig.to_dict()
     camera: CameraIntrinsics
-    camera_hz: float = 30.0  # camera frames per simulated second
-    control_hz: float = 60.0  # joint-target updates per simulated second
+    camera_hz: float = contract.DEFAULT_CAMERA_HZ  # camera frames per simulated second
+    control_hz: float = contract.DEFAULT_CONTROL_HZ  # joint-target updates per simulated second
     jpeg_quality: int = 90  # 0-100, OpenCV's scale
     calibration_period_s: float = 1.0  # the calibration is repeated this often (sim time)
     max_chunk_duration_s: float = 0.25  # a chunk is closed after this much sim time at most

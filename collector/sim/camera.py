@@ -7,10 +7,9 @@ continuous coordinates with (0, 0) at the top-left corner of the top-left pixel.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 import numpy as np
 
+from collector.recording.types import CameraIntrinsics
 from collector.sim.scene_config import CameraConfig
 
 CAMERA_NAME = "scene_camera"
@@ -18,35 +17,17 @@ _WORLD_UP = np.array([0.0, 0.0, 1.0])
 _MUJOCO_FROM_OPTICAL = np.diag([1.0, -1.0, -1.0])
 
 
-@dataclass(frozen=True)
-class CameraIntrinsics:
-    """Pinhole intrinsics in pixels, no distortion (the render is an ideal pinhole)."""
-
-    width_px: int
-    height_px: int
-    fx_px: float
-    fy_px: float
-    cx_px: float
-    cy_px: float
-
-    @classmethod
-    def from_config(cls, camera: CameraConfig) -> CameraIntrinsics:
-        focal_px = camera.height_px / 2 / np.tan(np.deg2rad(camera.fovy_deg) / 2)
-        return cls(
-            camera.width_px,
-            camera.height_px,
-            focal_px,
-            focal_px,
-            camera.width_px / 2,
-            camera.height_px / 2,
-        )
-
-    @property
-    def K(self) -> np.ndarray:
-        """3x3 camera matrix."""
-        return np.array(
-            [[self.fx_px, 0.0, self.cx_px], [0.0, self.fy_px, self.cy_px], [0.0, 0.0, 1.0]]
-        )
+def intrinsics_from_config(camera: CameraConfig) -> CameraIntrinsics:
+    """The ideal pinhole of a rendered camera: square pixels, principal point at the centre."""
+    focal_px = camera.height_px / 2 / np.tan(np.deg2rad(camera.fovy_deg) / 2)
+    return CameraIntrinsics(
+        camera.width_px,
+        camera.height_px,
+        focal_px,
+        focal_px,
+        camera.width_px / 2,
+        camera.height_px / 2,
+    )
 
 
 def rotation_world_mujoco_camera(camera: CameraConfig) -> np.ndarray:

@@ -12,9 +12,10 @@ from __future__ import annotations
 import mujoco
 import numpy as np
 
+from collector.recording.types import FoodState
 from collector.sim import collision
 from collector.sim.food_bonds import FoodBonds
-from collector.sim.food_state import FoodState, food_state, success_score
+from collector.sim.food_state import food_state, success_score
 from collector.sim.robot import START_QPOS_RAD
 from collector.sim.scene import Scene
 

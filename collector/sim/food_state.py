@@ -16,32 +16,14 @@ Score only after the spoon has been lifted and held still, when loose pieces hav
 
 from __future__ import annotations
 
-from dataclasses import asdict, dataclass
-
 import numpy as np
 
+from collector.recording.types import FoodState
 from collector.sim.bowl import rim_height_m
 from collector.sim.scene import Scene
 from collector.sim.scene_config import ScoreThresholds
 
 _HEAP_HEIGHT_M = 0.035
-
-
-@dataclass(frozen=True)
-class FoodState:
-    """Counts of food pieces by where they are."""
-
-    in_spoon: int
-    in_bowl: int
-    spilled: int
-    elsewhere: int
-
-    @property
-    def total(self) -> int:
-        return self.in_spoon + self.in_bowl + self.spilled + self.elsewhere
-
-    def to_dict(self) -> dict[str, int]:
-        return asdict(self)
 
 
 def food_state(

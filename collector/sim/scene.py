@@ -15,12 +15,13 @@ import mujoco
 import numpy as np
 
 from collector.recording.contract import JOINT_NAMES
+from collector.recording.types import CameraIntrinsics
 from collector.sim import collision
 from collector.sim.bowl import BOWL_BODY, BOWL_VISUAL_GEOM, add_bowl
 from collector.sim.camera import (
     CAMERA_NAME,
-    CameraIntrinsics,
     T_world_optical,
+    intrinsics_from_config,
     project_points,
     rotation_world_mujoco_camera,
 )
@@ -127,7 +128,7 @@ def _start_tip_xy_m(robot_mjcf: Path | None) -> np.ndarray:
 
 def _in_camera_view(config: SceneConfig, margin_px: float = 12.0) -> Callable[[np.ndarray], bool]:
     """Whether a table spot (x, y) projects inside the image, `margin_px` from its edges."""
-    intrinsics = CameraIntrinsics.from_config(config.camera)
+    intrinsics = intrinsics_from_config(config.camera)
     T_world_cam = T_world_optical(config.camera)
 
     def in_view(spot_xy_m: np.ndarray) -> bool:
@@ -273,7 +274,7 @@ def _index_scene(
         spoon=spoon,
         bowl_xy_m=bowl_xy,
         distractor_xy_m=distractor_xy,
-        intrinsics=CameraIntrinsics.from_config(config.camera),
+        intrinsics=intrinsics_from_config(config.camera),
         T_world_cam=T_world_optical(config.camera),
         joint_qpos_adr=np.array([int(joint.qposadr[0]) for joint in joints]),
         joint_dof_adr=np.array([int(joint.dofadr[0]) for joint in joints]),

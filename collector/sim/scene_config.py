@@ -7,6 +7,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from collector.recording.contract import DEFAULT_CONTROL_HZ
 from collector.sim.conditions import BOWLS, FOODS, POSITIONS_M, lookup
 
 
@@ -48,7 +49,7 @@ class SceneConfig:
     score: ScoreThresholds = dataclasses.field(default_factory=ScoreThresholds)
     robot_mjcf: Path | None = None  # a UR5e MJCF of your own; None: the packaged Menagerie one
     food_pieces: int | None = None  # override the food's piece count; None: fill to its depth
-    control_rate_hz: float = 60.0  # joint-target updates per simulated second
+    control_rate_hz: float = DEFAULT_CONTROL_HZ  # joint-target updates per simulated second
     physics_substeps: int = 8  # physics steps per control tick (timestep = 1/(rate*substeps))
 
     def __post_init__(self) -> None:

@@ -18,6 +18,7 @@ import numpy as np
 
 from collector.capture.episode_recorder import EpisodeRecorder, RecorderConfig
 from collector.recording import contract
+from collector.recording.contract import DEFAULT_CAMERA_HZ
 from collector.recording.types import Outcome
 from collector.sim.feeding_sim import FeedingSim
 from collector.sim.ik import SpoonIK
@@ -39,7 +40,7 @@ class SessionConfig:
 
     folder: Path = contract.DEFAULT_RECORDINGS_DIR
     operator: str = "operator"  # a person's name, written into every recording
-    camera_hz: float = 30.0
+    camera_hz: float = DEFAULT_CAMERA_HZ
 
 
 class TeleopSession:

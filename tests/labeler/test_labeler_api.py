@@ -11,8 +11,8 @@ import numpy as np
 import pytest
 
 from collector.recording.reader import open_recording
+from collector.recording.types import BoxPx, box_of_mask
 from collector.recording.writer import EpisodeWriter
-from collector.sim.bowl_box import BoxPx, box_of_mask
 from labeler.masks import frame_boxes, frame_masks
 from labeler.store import default_db_path
 from tests.labeler_helpers import box, labeler_client, labeler_server, save_body

@@ -15,7 +15,7 @@ from tests.recording_helpers import write_episode
 
 pytestmark = pytest.mark.browser
 
-ARTIFACTS = Path(__file__).resolve().parents[1] / "artifacts"
+ARTIFACTS = Path(__file__).resolve().parents[2] / "artifacts"
 SCRIPT_CLASS = '<img src=x onerror="window.injected=1">'
 
 

@@ -10,7 +10,7 @@ import urllib.error
 import urllib.request
 from pathlib import Path
 
-from collector.sim.bowl_box import BoxPx
+from collector.recording.types import BoxPx
 from labeler.store import AnnotationStore, default_db_path
 from tests.labeler_helpers import box, labeler_server, save_body
 from tests.recording_helpers import write_episode

@@ -6,7 +6,7 @@ from pathlib import Path
 
 import pytest
 
-from collector.sim.bowl_box import BoxPx
+from collector.recording.types import BoxPx
 from labeler.annotation import BoxSource, LabeledBox
 from labeler.fill import fill_recording
 from labeler.store import AnnotationStore

@@ -7,7 +7,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from collector.sim.bowl_box import BoxPx, box_of_mask
+from collector.recording.types import BoxPx, box_of_mask
 from labeler.annotation import BoxSource, LabeledBox
 from labeler.masks import box_mask, frame_boxes, frame_masks
 from labeler.preannotate import preannotate_from_ground_truth, verify_frames

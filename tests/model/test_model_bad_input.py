@@ -1,4 +1,4 @@
-"""Bad input to `avil-train` and `load_policy`: a one-line message that says what to do,
+"""Bad input to `avil-train` and `load_predictor`: a one-line message that says what to do,
 exit code 2, no traceback; pickle checkpoints are refused without being unpickled."""
 
 from __future__ import annotations
@@ -16,7 +16,7 @@ from foxglove_schemas_protobuf.JointState_pb2 import JointState
 from foxglove_schemas_protobuf.JointStates_pb2 import JointStates
 
 from avil_model.errors import CheckpointError, TrainingInputError
-from avil_model.network.inference import load_policy
+from avil_model.network.predictor import load_predictor
 from avil_model.training import cli
 from avil_model.training.train import train
 from collector.recording import messages as recording_messages
@@ -141,7 +141,7 @@ def test_checkpoints_of_another_version_or_joint_order_are_refused(
     trained: tuple[Path, Path], tmp_path: Path
 ) -> None:
     _, run = trained
-    assert load_policy(run / "checkpoint").predict(
+    assert load_predictor(run / "checkpoint").predict(
         np.zeros((48, 64, 3), np.uint8), np.zeros((4, 6))
     ).shape == (2, 6)
     future = copy_checkpoint(run, tmp_path / "future")
@@ -149,17 +149,17 @@ def test_checkpoints_of_another_version_or_joint_order_are_refused(
     with pytest.raises(
         CheckpointError, match="version 99; this avil reads avil-checkpoint versions"
     ):
-        load_policy(future)
+        load_predictor(future)
     reordered = copy_checkpoint(run, tmp_path / "reordered")
     names = json.loads((reordered / "model.json").read_text())["joint_names"]
     edit_sidecar(reordered, "joint_names", names[::-1])
     with pytest.raises(CheckpointError, match=r"joint names .* differ from this robot's"):
-        load_policy(reordered)
+        load_predictor(reordered)
     mismatched = copy_checkpoint(run, tmp_path / "mismatched")
     network = json.loads((mismatched / "model.json").read_text())["network"]
     edit_sidecar(mismatched, "network", {**network, "conv_widths": [16, 16, 16, 16]})
     with pytest.raises(CheckpointError, match="do not describe one AVIL network") as caught:
-        load_policy(mismatched)
+        load_predictor(mismatched)
     assert "\n" not in str(caught.value)
 
 
@@ -181,7 +181,7 @@ def test_pickle_checkpoints_are_refused_without_unpickling(tmp_path: Path) -> No
     (folder / "raw.pkl").write_bytes(pickle.dumps(_Payload(marker)))
     for path in (folder, folder / "model.pt", folder / "raw.pkl"):
         with pytest.raises(CheckpointError, match="a pickle checkpoint"):
-            load_policy(path)
+            load_predictor(path)
     assert not marker.exists()
 
 

@@ -11,11 +11,11 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from avil_model.network.inference import load_policy
+from avil_model.network.predictor import load_predictor
 from avil_model.training.distributed import default_threads
 from tests.model_helpers import write_labeled_recordings
 
-REPO = Path(__file__).resolve().parents[1]
+REPO = Path(__file__).resolve().parents[2]
 
 
 def test_two_processes_share_each_epoch_and_write_one_checkpoint(tmp_path: Path) -> None:
@@ -49,7 +49,7 @@ def test_two_processes_share_each_epoch_and_write_one_checkpoint(tmp_path: Path)
     ]  # fmt: skip
     assert rows[2]["val_loss"] < rows[0]["val_loss"]
     assert rows[5]["val_loss"] < rows[3]["val_loss"]
-    policy = load_policy(output / "checkpoint")
+    policy = load_predictor(output / "checkpoint")
     assert policy.predict(np.zeros((48, 64, 3), np.uint8), np.zeros((4, 6))).shape == (2, 6)
 
 

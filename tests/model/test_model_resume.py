@@ -16,12 +16,12 @@ import numpy as np
 import pytest
 
 from avil_model.errors import CheckpointError, TrainingDiverged
-from avil_model.network.inference import load_policy
+from avil_model.network.predictor import load_predictor
 from avil_model.training.checkpoint import latest_checkpoint, read_model
 from avil_model.training.train import train
 from tests.model_helpers import tiny_config, write_labeled_recordings
 
-REPO = Path(__file__).resolve().parents[1]
+REPO = Path(__file__).resolve().parents[2]
 KILL_AT = "s1-e0001-b000006"  # stage 1, second epoch, after 6 of its 12 batches
 MID_EPOCH = "-b000006"  # or the next mid-epoch checkpoint, should the poll miss that one
 LOSS_COLUMNS = ("stage", "epoch", "train_loss", "val_loss", "val_centroid_in_box", "val_mask_iou")
@@ -80,7 +80,7 @@ def test_resume_after_sigkill_reproduces_the_uninterrupted_losses(
     progress = read_model(checkpoint)[1]["progress"]
     assert progress["step"] == 6 and not progress["complete"]
     with pytest.raises(CheckpointError, match="finish it with"):
-        load_policy(link)
+        load_predictor(link)
 
     train(dataclasses.replace(killed, resume=True))
     assert losses(killed.output) == losses(whole.output)
@@ -111,6 +111,6 @@ def test_non_finite_loss_stops_and_keeps_the_last_good_checkpoint(
         (2, 2),
         (2, 3),
     ]
-    assert load_policy(config.output / "checkpoint").predict(
+    assert load_predictor(config.output / "checkpoint").predict(
         np.zeros((48, 64, 3), np.uint8), np.zeros((4, 6))
     ).shape == (2, 6)

@@ -13,7 +13,7 @@ import pytest
 import torch
 from safetensors.torch import load_file
 
-from avil_model.network.inference import load_policy
+from avil_model.network.predictor import load_predictor
 from avil_model.training import cli
 from avil_model.training.checkpoint import FORMAT_VERSION, read_model
 from collector.recording.reader import open_recording
@@ -49,7 +49,7 @@ def metric_rows(output: Path) -> list[dict[str, str]]:
 
 def test_stage1_centroid_falls_in_the_box_on_held_out_episodes(run: tuple[Path, Path]) -> None:
     recordings, output = run
-    policy = load_policy(output / "checkpoint")
+    policy = load_predictor(output / "checkpoint")
     _, sidecar = read_model(output / "checkpoint")
     held_out = sidecar["episodes"]["validation"]
     assert held_out and not set(held_out) & set(sidecar["episodes"]["train"])
@@ -106,7 +106,7 @@ def test_stage1_augmentation_is_on_unless_turned_off() -> None:
 
 def test_policy_predicts_the_next_m_joint_vectors(run: tuple[Path, Path]) -> None:
     recordings, output = run
-    policy = load_policy(output / "checkpoint")
+    policy = load_predictor(output / "checkpoint")
     _, sidecar = read_model(output / "checkpoint")
     errors_rad = []
     with open_recording(recordings / sidecar["episodes"]["validation"][0]) as recording:

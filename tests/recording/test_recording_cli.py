@@ -15,7 +15,7 @@ from collector.recording import contract
 from collector.recording.types import Outcome
 from tests.recording_helpers import write_episode
 
-REPO_ROOT = Path(__file__).resolve().parents[1]
+REPO_ROOT = Path(__file__).resolve().parents[2]
 
 
 @pytest.fixture

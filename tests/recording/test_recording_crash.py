@@ -17,7 +17,7 @@ from collector.recording.recovery import recover_folder
 from collector.recording.verify import verify_recording
 from tests.recording_helpers import ground_truth
 
-REPO_ROOT = Path(__file__).resolve().parents[1]
+REPO_ROOT = Path(__file__).resolve().parents[2]
 MAX_LOST_FRAMES = 15  # 0.5 s at 30 Hz
 FRAMES_BEFORE_SIGNAL = 120
 

@@ -13,7 +13,7 @@ from mcap_protobuf.decoder import DecoderFactory
 from collector.recording import contract
 from collector.recording import reader as recording_reader
 from collector.recording.reader import open_recording
-from collector.recording.types import Outcome, SpoonTipPose
+from collector.recording.types import Outcome, SpoonTipPose, quaternion_xyzw
 from collector.recording.writer import EpisodeWriter
 from collector.sim.scene_config import SceneConfig
 from tests.recording_helpers import (
@@ -212,3 +212,22 @@ def test_a_tip_pose_from_a_rotation_matrix_is_a_scalar_last_quaternion():
     pose = SpoonTipPose.from_rotation(np.array([0.1, 0.2, 0.3]), quarter_turn_about_z)
     assert pose.position_m == (0.1, 0.2, 0.3)
     assert pose.orientation_xyzw == pytest.approx((0.0, 0.0, np.sqrt(0.5), np.sqrt(0.5)))
+
+
+def test_the_quaternion_of_a_rotation_matches_mujocos_at_every_angle():
+    """MuJoCo's own conversion is the oracle, over random rotations and the half turns where
+    a trace-based formula divides by zero."""
+    import mujoco
+
+    rng = np.random.default_rng(0)
+    random_quats = rng.normal(size=(200, 4))
+    half_turns = np.array([[0.0, 1, 0, 0], [0.0, 0, 1, 0], [0.0, 0, 0, 1], [0.0, 1, 1, 0]])
+    for quat_wxyz in np.vstack([random_quats, half_turns]):
+        quat_wxyz /= np.linalg.norm(quat_wxyz)
+        rotation = np.zeros(9)
+        mujoco.mju_quat2Mat(rotation, quat_wxyz)
+        x, y, z, w = quaternion_xyzw(rotation.reshape(3, 3))
+        expected = quat_wxyz if quat_wxyz[0] >= 0 else -quat_wxyz
+        assert (w, x, y, z) == pytest.approx(tuple(expected), abs=1e-9) or (
+            abs(w) < 1e-12 and (w, x, y, z) == pytest.approx(tuple(-expected), abs=1e-9)
+        )

@@ -6,9 +6,10 @@ import mujoco
 import numpy as np
 import pytest
 
+from collector.recording.types import FoodState
 from collector.sim.bowl import floor_thickness_m
 from collector.sim.feeding_sim import FeedingSim
-from collector.sim.food_state import FoodState, success_score
+from collector.sim.food_state import success_score
 from collector.sim.scene import build_scene
 from collector.sim.scene_config import SceneConfig, ScoreThresholds
 

@@ -8,7 +8,8 @@ import mujoco
 import numpy as np
 import pytest
 
-from collector.sim.bowl_box import bowl_box_px, box_of_mask
+from collector.recording.types import box_of_mask
+from collector.sim.bowl_box import bowl_box_px
 from collector.sim.camera import project_points
 from collector.sim.camera_worker import CameraWorker
 from collector.sim.conditions import BOWLS, POSITIONS_M

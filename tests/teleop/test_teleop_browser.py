@@ -26,7 +26,7 @@ from tests.teleop_browser_helpers import (
     wait_for,
 )
 
-ARTIFACTS = Path(__file__).resolve().parents[1] / "artifacts"
+ARTIFACTS = Path(__file__).resolve().parents[2] / "artifacts"
 VIEWPORT = {"width": 1000, "height": 640}
 DRAG_M = 0.08  # along the gizmo's x arrow
 

@@ -1,8 +1,8 @@
-"""The trained AVIL policy for evaluation: an image and the joint history in, the next m
+"""The trained AVIL network for inference: an image and the joint history in, the next m
 joint vectors out (execute the first, as in the paper's MPC-style loop).
 
-    policy = load_policy(Path("runs/avil/checkpoint"))
-    q_next_rad = policy.predict(rgb, joint_history_rad)[0]
+    predictor = load_predictor(Path("runs/avil/checkpoint"))
+    q_next_rad = predictor.predict(rgb, joint_history_rad)[0]
 """
 
 from __future__ import annotations
@@ -14,11 +14,12 @@ import cv2
 import numpy as np
 import torch
 
-from avil_model.config import JOINT_COUNT, NetworkConfig
+from avil_model.config import NetworkConfig
 from avil_model.data.samples import JointNormalization
 from avil_model.errors import CheckpointError
 from avil_model.network.avil_network import AvilNetwork, attention_centroid, images_to_input
 from avil_model.training.checkpoint import read_model
+from collector.recording.contract import JOINT_COUNT
 
 
 @dataclass(frozen=True)
@@ -27,7 +28,7 @@ class AttentionOutput:
     centroid_xy: np.ndarray  # (2,) normalized image coordinates, (0, 0) top-left
 
 
-class Policy:
+class AvilPredictor:
     """A loaded checkpoint on one device; `predict` runs batch 1 without gradients."""
 
     def __init__(
@@ -77,7 +78,7 @@ class Policy:
         return torch.as_tensor(normalized, dtype=torch.float32, device=self.device)[None]
 
 
-def load_policy(checkpoint_dir: Path, device: str = "cpu") -> Policy:
+def load_predictor(checkpoint_dir: Path, device: str = "cpu") -> AvilPredictor:
     """The policy of a finished run's checkpoint folder (e.g. runs/avil/checkpoint).
     Loads no pickle; a checkpoint of another format version, robot or an unfinished run is
     a `CheckpointError` saying what to do."""
@@ -103,4 +104,4 @@ def load_policy(checkpoint_dir: Path, device: str = "cpu") -> Policy:
         ) from error
     torch_device = torch.device(device)
     network.to(torch_device, memory_format=torch.channels_last)
-    return Policy(network, normalization, torch_device)
+    return AvilPredictor(network, normalization, torch_device)
