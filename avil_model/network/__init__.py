@@ -1,0 +1,19 @@
+"""The AVIL network (spatial attention f1, action head f2-f4) and its trained predictor."""
+
+from avil_model.network.avil_network import (
+    ActionHead,
+    AvilNetwork,
+    SpatialAttention,
+    attention_centroid,
+)
+from avil_model.network.predictor import AttentionOutput, AvilPredictor, load_predictor
+
+__all__ = [
+    "ActionHead",
+    "AttentionOutput",
+    "AvilNetwork",
+    "AvilPredictor",
+    "SpatialAttention",
+    "attention_centroid",
+    "load_predictor",
+]

@@ -1,0 +1,34 @@
+"""The simulated feeding scene: conditions, MuJoCo scene, physics, camera and scoring."""
+
+from collector.sim.bowl_box import bowl_box_px
+from collector.sim.camera import intrinsics_from_config, project_points
+from collector.sim.conditions import BOWLS, DISTRACTORS, FOODS, POSITIONS_M, BowlSpec, FoodSpec
+from collector.sim.feeding_sim import FeedingSim
+from collector.sim.food_state import food_state, success_score
+from collector.sim.ik import IKConfig, SpoonIK
+from collector.sim.render import SceneCamera
+from collector.sim.scene import Scene, build_scene
+from collector.sim.scene_config import CameraConfig, SceneConfig, ScoreThresholds
+
+__all__ = [
+    "BOWLS",
+    "DISTRACTORS",
+    "FOODS",
+    "POSITIONS_M",
+    "BowlSpec",
+    "CameraConfig",
+    "FeedingSim",
+    "FoodSpec",
+    "IKConfig",
+    "Scene",
+    "SceneCamera",
+    "SceneConfig",
+    "ScoreThresholds",
+    "SpoonIK",
+    "bowl_box_px",
+    "build_scene",
+    "food_state",
+    "intrinsics_from_config",
+    "project_points",
+    "success_score",
+]
