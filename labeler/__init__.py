@@ -4,7 +4,8 @@ Public API for the trainer and the pipeline:
 
 - `labeler.masks`: `frame_boxes`, `frame_masks`, `box_mask`
 - `labeler.preannotate`: `preannotate_from_ground_truth`, `verify_frames`
-- `labeler.store`: `AnnotationStore`, `default_db_path`
+- `labeler.label_store`: `LabelStore`, `VersionConflict`
+- `labeler.sqlite_store`: `SqliteLabelStore`, `default_db_path`
 
 The web app is `labeler.app.create_app(LabelerConfig)`; the command is `avil-label`.
 """

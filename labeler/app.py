@@ -32,11 +32,12 @@ from labeler.config import LabelerConfig
 from labeler.export import export_labels
 from labeler.fill import fill_recording
 from labeler.frame_source import FrameSource
+from labeler.label_store import VersionConflict
 from labeler.masks import box_mask
 from labeler.preannotate import ground_truth_boxes, preannotate_in_store, verify_in_store
 from labeler.recording_paths import RecordingPathError, recording_id, resolve_recording_name
 from labeler.security import SecurityMiddleware
-from labeler.store import AnnotationStore, VersionConflict
+from labeler.sqlite_store import SqliteLabelStore
 from labeler.voc_import import VocDocument, import_voc
 from labeler.web_files import page_routes
 
@@ -46,7 +47,7 @@ _NO_STORE = {"Cache-Control": "no-store"}
 def create_app(config: LabelerConfig) -> FastAPI:
     """The app over `config.recordings_folder`; the store and open files close at shutdown."""
     folder = config.recordings_folder.resolve()
-    store = AnnotationStore(config.database)
+    store = SqliteLabelStore(config.database)
     frames = FrameSource()
 
     @asynccontextmanager

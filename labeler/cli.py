@@ -24,7 +24,7 @@ from labeler.app import create_app
 from labeler.config import MIN_TOKEN_CHARS, LabelerConfig, is_loopback
 from labeler.export import ExportFormat, export_labels
 from labeler.frame_source import FrameSource
-from labeler.store import AnnotationStore
+from labeler.sqlite_store import SqliteLabelStore
 from labeler.voc_import import import_voc, read_voc_folder
 
 
@@ -70,7 +70,7 @@ def serve(config: LabelerConfig) -> None:
 
 
 def run_export(config: LabelerConfig, export_format: ExportFormat, verified_only: bool) -> None:
-    with AnnotationStore(config.database) as store:
+    with SqliteLabelStore(config.database) as store:
         frames = FrameSource()
         try:
             result = export_labels(
@@ -92,7 +92,7 @@ def run_import(config: LabelerConfig, voc_folder: Path) -> None:
     if not voc_folder.is_dir():
         raise UsageError(f"{voc_folder}: not a folder")
     documents = read_voc_folder(voc_folder)
-    with AnnotationStore(config.database) as store:
+    with SqliteLabelStore(config.database) as store:
         frames = FrameSource()
         try:
             report = import_voc(config.recordings_folder, store, frames, documents)

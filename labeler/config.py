@@ -6,7 +6,7 @@ import ipaddress
 from dataclasses import dataclass
 from pathlib import Path
 
-from labeler.store import default_db_path
+from labeler.sqlite_store import default_db_path
 
 LOOPBACK_HOST = "127.0.0.1"
 MIN_TOKEN_CHARS = 16

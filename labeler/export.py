@@ -22,13 +22,13 @@ from tqdm import tqdm
 
 from labeler.annotation import FrameAnnotation
 from labeler.frame_source import FrameSource
+from labeler.label_store import LabelStore
 from labeler.masks import box_mask
 from labeler.recording_paths import (
     RecordingPathError,
     frame_image_name,
     resolve_recording_name,
 )
-from labeler.store import AnnotationStore
 from labeler.voc import VocAnnotation, VocObject, voc_xml
 
 
@@ -57,7 +57,7 @@ class _Frame:
 
 def export_labels(
     recordings_folder: Path,
-    store: AnnotationStore,
+    store: LabelStore,
     frames: FrameSource,
     export_format: ExportFormat,
     exports_folder: Path,
@@ -88,7 +88,7 @@ def export_labels(
 
 
 def _frames(
-    recordings_folder: Path, store: AnnotationStore, frames: FrameSource, verified_only: bool
+    recordings_folder: Path, store: LabelStore, frames: FrameSource, verified_only: bool
 ) -> Iterator[_Frame]:
     for recording in store.recordings():
         try:

@@ -15,7 +15,7 @@ from dataclasses import replace
 
 from collector.recording.types import BoxPx
 from labeler.annotation import BoxSource, FrameAnnotation, LabeledBox
-from labeler.store import AnnotationStore
+from labeler.label_store import LabelStore
 
 _FILL_SOURCES = frozenset({BoxSource.INTERPOLATED, BoxSource.CARRIED})
 
@@ -46,7 +46,7 @@ def fill_boxes(
     return filled
 
 
-def fill_recording(store: AnnotationStore, recording: str, frame_count: int) -> int:
+def fill_recording(store: LabelStore, recording: str, frame_count: int) -> int:
     """Fill one recording in the store in one transaction; returns the frames changed."""
     filled = fill_boxes(store.frames(recording), frame_count)
 

@@ -20,7 +20,7 @@ from collector.recording.reader import open_recording
 from collector.recording.types import BoxPx
 from labeler.annotation import DEFAULT_CLASS
 from labeler.recording_paths import recording_id
-from labeler.store import AnnotationStore, default_db_path
+from labeler.sqlite_store import SqliteLabelStore, default_db_path
 
 
 def frame_boxes(
@@ -33,7 +33,7 @@ def frame_boxes(
     """Frame index -> the boxes of class `class_name`, in pixels, of every annotated frame
     (only verified frames with `verified_only`)."""
     name = recording_id(recordings_folder, recording_path)
-    with AnnotationStore(default_db_path(recordings_folder)) as store:
+    with SqliteLabelStore(default_db_path(recordings_folder)) as store:
         annotations = store.frames(name)
     return {
         index: [labeled.box for labeled in annotation.boxes if labeled.class_name == class_name]

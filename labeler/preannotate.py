@@ -11,8 +11,9 @@ from pathlib import Path
 from collector.recording.reader import Recording, open_recording
 from collector.recording.types import BoxPx
 from labeler.annotation import DEFAULT_CLASS, BoxSource, FrameAnnotation, LabeledBox
+from labeler.label_store import LabelStore
 from labeler.recording_paths import recording_id
-from labeler.store import AnnotationStore, default_db_path
+from labeler.sqlite_store import SqliteLabelStore, default_db_path
 
 
 def preannotate_from_ground_truth(recordings_folder: Path, recording_path: Path) -> int:
@@ -22,7 +23,7 @@ def preannotate_from_ground_truth(recordings_folder: Path, recording_path: Path)
     name = recording_id(recordings_folder, recording_path)
     with open_recording(recording_path) as recording:
         truth = ground_truth_boxes(recording)
-    with AnnotationStore(default_db_path(recordings_folder)) as store:
+    with SqliteLabelStore(default_db_path(recordings_folder)) as store:
         return preannotate_in_store(store, name, truth)
 
 
@@ -35,7 +36,7 @@ def verify_frames(
     with open_recording(recording_path) as recording:
         frame_count = len(recording)
     indices = range(frame_count) if frame_indices is None else list(frame_indices)
-    with AnnotationStore(default_db_path(recordings_folder)) as store:
+    with SqliteLabelStore(default_db_path(recordings_folder)) as store:
         return verify_in_store(store, name, frame_count, indices)
 
 
@@ -44,9 +45,7 @@ def ground_truth_boxes(recording: Recording) -> list[BoxPx | None]:
     return [recording.bowl_box(index) for index in range(len(recording))]
 
 
-def preannotate_in_store(
-    store: AnnotationStore, recording: str, truth: Sequence[BoxPx | None]
-) -> int:
+def preannotate_in_store(store: LabelStore, recording: str, truth: Sequence[BoxPx | None]) -> int:
     def pre_annotate(current: FrameAnnotation) -> FrameAnnotation | None:
         if current.version != 0:
             return None
@@ -58,7 +57,7 @@ def preannotate_in_store(
 
 
 def verify_in_store(
-    store: AnnotationStore, recording: str, frame_count: int, frame_indices: Iterable[int]
+    store: LabelStore, recording: str, frame_count: int, frame_indices: Iterable[int]
 ) -> int:
     indices = list(frame_indices)
     outside = [index for index in indices if not 0 <= index < frame_count]

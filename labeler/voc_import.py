@@ -15,13 +15,13 @@ from pathlib import Path
 from collector.recording.types import RecordingError
 from labeler.annotation import BoxSource, FrameAnnotation, LabeledBox, box_problem
 from labeler.frame_source import FrameSource
+from labeler.label_store import LabelStore
 from labeler.recording_paths import (
     RecordingPathError,
     parse_frame_image_name,
     recording_id,
     resolve_recording_name,
 )
-from labeler.store import AnnotationStore
 from labeler.voc import VocAnnotation, VocError, parse_voc
 
 
@@ -44,7 +44,7 @@ def read_voc_folder(folder: Path) -> list[VocDocument]:
 
 def import_voc(
     recordings_folder: Path,
-    store: AnnotationStore,
+    store: LabelStore,
     frames: FrameSource,
     documents: Sequence[VocDocument],
 ) -> ImportReport:

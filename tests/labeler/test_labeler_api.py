@@ -14,7 +14,7 @@ from collector.recording.reader import open_recording
 from collector.recording.types import BoxPx, box_of_mask
 from collector.recording.writer import EpisodeWriter
 from labeler.masks import frame_boxes, frame_masks
-from labeler.store import default_db_path
+from labeler.sqlite_store import default_db_path
 from tests.labeler_helpers import box, labeler_client, labeler_server, save_body
 from tests.recording_helpers import (
     camera,

@@ -10,7 +10,7 @@ from collector.recording.types import BoxPx
 from labeler.annotation import BoxSource, LabeledBox
 from labeler.cli import main
 from labeler.masks import frame_boxes
-from labeler.store import AnnotationStore, default_db_path
+from labeler.sqlite_store import SqliteLabelStore, default_db_path
 from tests.recording_helpers import write_episode
 
 
@@ -18,7 +18,7 @@ def test_export_then_import_round_trips_through_the_cli(
     tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
     recording = write_episode(tmp_path, "ep", range(4))
-    with AnnotationStore(default_db_path(tmp_path)) as store:
+    with SqliteLabelStore(default_db_path(tmp_path)) as store:
         labeled = LabeledBox(BoxPx(3, 4, 50, 60), "bowl", BoxSource.HAND)
         store.save("ep.mcap", 1, [labeled], verified=True, base_version=0)
         store.save("ep.mcap", 2, [labeled], verified=False, base_version=0)

@@ -11,7 +11,7 @@ import urllib.request
 from pathlib import Path
 
 from collector.recording.types import BoxPx
-from labeler.store import AnnotationStore, default_db_path
+from labeler.sqlite_store import SqliteLabelStore, default_db_path
 from tests.labeler_helpers import box, labeler_server, save_body
 from tests.recording_helpers import write_episode
 
@@ -62,7 +62,7 @@ def test_every_acknowledged_box_survives_a_kill(tmp_path: Path) -> None:
             thread.join(timeout=30)
         assert process.wait(timeout=10) == -signal.SIGKILL
 
-    with AnnotationStore(default_db_path(tmp_path)) as store:
+    with SqliteLabelStore(default_db_path(tmp_path)) as store:
         stored = store.frames("ep.mcap")
     assert sum(version for version, _ in acknowledged.values()) >= ACKS_BEFORE_KILL
     for frame, (version, labeled) in acknowledged.items():

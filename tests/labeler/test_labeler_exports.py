@@ -11,7 +11,7 @@ import pytest
 from fastapi.testclient import TestClient
 from pycocotools.coco import COCO
 
-from labeler.store import default_db_path
+from labeler.sqlite_store import default_db_path
 from labeler.voc_import import read_voc_folder
 from tests.labeler_helpers import box, labeler_client, save_body
 from tests.recording_helpers import write_episode

@@ -9,7 +9,7 @@ import pytest
 from collector.recording.types import BoxPx
 from labeler.annotation import BoxSource, LabeledBox
 from labeler.fill import fill_recording
-from labeler.store import AnnotationStore
+from labeler.sqlite_store import SqliteLabelStore
 
 FRAMES = 10
 
@@ -19,19 +19,19 @@ def hand(x_min: float, class_name: str = "bowl") -> LabeledBox:
 
 
 @pytest.fixture
-def store(tmp_path: Path) -> AnnotationStore:
-    with AnnotationStore(tmp_path / "labels.sqlite") as opened:
+def store(tmp_path: Path) -> SqliteLabelStore:
+    with SqliteLabelStore(tmp_path / "labels.sqlite") as opened:
         yield opened
 
 
-def boxes(store: AnnotationStore) -> dict[int, list[tuple[float, str, str]]]:
+def boxes(store: SqliteLabelStore) -> dict[int, list[tuple[float, str, str]]]:
     return {
         index: [(b.box.x_min, b.class_name, b.source.value) for b in annotation.boxes]
         for index, annotation in store.frames("ep.mcap").items()
     }
 
 
-def test_matching_keyframes_interpolate_each_box(store: AnnotationStore) -> None:
+def test_matching_keyframes_interpolate_each_box(store: SqliteLabelStore) -> None:
     store.save("ep.mcap", 0, [hand(0), hand(100, "cup")], verified=False, base_version=0)
     store.save("ep.mcap", 4, [hand(40), hand(60, "cup")], verified=False, base_version=0)
     assert fill_recording(store, "ep.mcap", FRAMES) == 3 + 5
@@ -41,7 +41,7 @@ def test_matching_keyframes_interpolate_each_box(store: AnnotationStore) -> None
     assert fill_recording(store, "ep.mcap", FRAMES) == 0  # nothing left to change
 
 
-def test_keyframes_with_other_classes_carry_instead(store: AnnotationStore) -> None:
+def test_keyframes_with_other_classes_carry_instead(store: SqliteLabelStore) -> None:
     store.save("ep.mcap", 0, [hand(0)], verified=False, base_version=0)
     store.save("ep.mcap", 3, [hand(30), hand(90, "cup")], verified=False, base_version=0)
     fill_recording(store, "ep.mcap", FRAMES)
@@ -50,7 +50,7 @@ def test_keyframes_with_other_classes_carry_instead(store: AnnotationStore) -> N
     assert filled[5] == [(30.0, "bowl", "carried"), (90.0, "cup", "carried")]
 
 
-def test_fill_leaves_verified_pre_annotated_and_emptied_frames(store: AnnotationStore) -> None:
+def test_fill_leaves_verified_pre_annotated_and_emptied_frames(store: SqliteLabelStore) -> None:
     pre = LabeledBox(BoxPx(5, 5, 25, 25), "bowl", BoxSource.PRE)
     store.save("ep.mcap", 0, [hand(0)], verified=False, base_version=0)
     store.save("ep.mcap", 2, [pre], verified=False, base_version=0)

@@ -9,10 +9,11 @@ import pytest
 
 from collector.recording.types import BoxPx, box_of_mask
 from labeler.annotation import BoxSource, LabeledBox
+from labeler.label_store import VersionConflict
 from labeler.masks import box_mask, frame_boxes, frame_masks
 from labeler.preannotate import preannotate_from_ground_truth, verify_frames
 from labeler.recording_paths import RecordingPathError
-from labeler.store import AnnotationStore, VersionConflict, default_db_path
+from labeler.sqlite_store import SqliteLabelStore, default_db_path
 from tests.recording_helpers import ground_truth, write_episode
 
 
@@ -54,7 +55,7 @@ def test_preannotation_gives_ground_truth_and_verify_marks_frames(recording: Pat
 
 
 def test_store_versions_conflict_and_classes(recording: Path) -> None:
-    with AnnotationStore(default_db_path(recording.parent)) as store:
+    with SqliteLabelStore(default_db_path(recording.parent)) as store:
         box = LabeledBox(BoxPx(1, 2, 30, 40), "bowl", BoxSource.HAND)
         first = store.save("ep.mcap", 2, [box], verified=False, base_version=0)
         assert first.version == 1 and first.is_keyframe
@@ -68,7 +69,7 @@ def test_store_versions_conflict_and_classes(recording: Path) -> None:
         assert store.classes() == ["bowl", "cup"]
         progress = store.progress("ep.mcap")
         assert (progress.annotated, progress.verified) == (0, 1)
-    db_mode = AnnotationStore(default_db_path(recording.parent))
+    db_mode = SqliteLabelStore(default_db_path(recording.parent))
     assert db_mode._db.execute("PRAGMA journal_mode").fetchone()[0] == "wal"
     db_mode.close()
 

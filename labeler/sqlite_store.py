@@ -1,14 +1,12 @@
-"""`AnnotationStore`: frame annotations in one SQLite file (WAL) beside the recordings.
+"""`SqliteLabelStore`: the `LabelStore` in one SQLite file (WAL) beside the recordings.
 
-    store = AnnotationStore(default_db_path(Path("recordings")))
+    store = SqliteLabelStore(default_db_path(Path("recordings")))
     current = store.get("ep0001.mcap", 12)
     store.save("ep0001.mcap", 12, boxes, verified=True, base_version=current.version)
 
-Recordings are named by their path relative to the recordings folder; the MCAP files are
-never written. Every frame's annotation carries a version that each save increments; a save
-based on a stale version raises `VersionConflict` and changes nothing. Each save is one
-transaction, committed with `synchronous=FULL` before it returns, so an acknowledged save
-survives the process being killed.
+The MCAP files are never written. Each change is one transaction, committed with
+`synchronous=FULL` before it returns, so an acknowledged save survives the process being
+killed.
 """
 
 from __future__ import annotations
@@ -16,12 +14,13 @@ from __future__ import annotations
 import json
 import sqlite3
 import threading
-from collections.abc import Callable, Iterable, Sequence
-from dataclasses import dataclass, replace
+from collections.abc import Iterable, Sequence
+from dataclasses import replace
 from datetime import UTC, datetime
 from pathlib import Path
 
-from labeler.annotation import DEFAULT_CLASS, BoxSource, FrameAnnotation, LabeledBox
+from labeler.annotation import DEFAULT_CLASS, FrameAnnotation, LabeledBox
+from labeler.label_store import FrameUpdate, LabelStore
 
 DB_FILE_NAME = "avil_labels.sqlite"
 
@@ -41,36 +40,15 @@ CREATE TABLE IF NOT EXISTS classes (
 );
 """
 
-FrameUpdate = Callable[[FrameAnnotation], FrameAnnotation | None]
-"""Given a frame's current annotation, its new one, or None to leave it as it is."""
-
-
-class VersionConflict(Exception):
-    """A save based on a version that is no longer the stored one."""
-
-    def __init__(self, current: FrameAnnotation) -> None:
-        super().__init__(
-            f"{current.recording} frame {current.frame_index} is at version {current.version}"
-        )
-        self.current = current
-
-
-@dataclass(frozen=True)
-class LabelingProgress:
-    """How far one recording's labeling has come, in frames."""
-
-    annotated: int  # frames with at least one box
-    verified: int
-    pre_annotated: int  # frames with at least one pre-annotated box
-
 
 def default_db_path(recordings_folder: Path) -> Path:
-    """The annotation database of a recordings folder: a file inside it."""
+    """The SQLite label store of a recordings folder: a file inside it."""
     return Path(recordings_folder) / DB_FILE_NAME
 
 
-class AnnotationStore:
-    """One connection shared by the server's threads, serialized by a lock."""
+class SqliteLabelStore(LabelStore):
+    """One connection shared by the server's threads, serialized by a lock; `save` and
+    `progress` come from `LabelStore`."""
 
     def __init__(self, db_path: Path) -> None:
         self.db_path = Path(db_path)
@@ -85,19 +63,17 @@ class AnnotationStore:
         with self._lock:
             self._db.close()
 
-    def __enter__(self) -> AnnotationStore:
+    def __enter__(self) -> SqliteLabelStore:
         return self
 
     def __exit__(self, *_exc: object) -> None:
         self.close()
 
     def get(self, recording: str, frame_index: int) -> FrameAnnotation:
-        """The frame's annotation; an empty one at version 0 when it was never saved."""
         with self._lock:
             return self._read(recording, frame_index)
 
     def frames(self, recording: str) -> dict[int, FrameAnnotation]:
-        """Every saved frame of one recording, by frame index."""
         with self._lock:
             rows = self._db.execute(
                 "SELECT frame_index, boxes_json, verified, version, updated_utc FROM frames "
@@ -111,40 +87,10 @@ class AnnotationStore:
             rows = self._db.execute("SELECT DISTINCT recording FROM frames ORDER BY 1").fetchall()
         return [row[0] for row in rows]
 
-    def progress(self, recording: str) -> LabelingProgress:
-        annotations = self.frames(recording).values()
-        return LabelingProgress(
-            annotated=sum(1 for a in annotations if a.boxes),
-            verified=sum(1 for a in annotations if a.verified),
-            pre_annotated=sum(
-                1 for a in annotations if any(b.source is BoxSource.PRE for b in a.boxes)
-            ),
-        )
-
-    def save(
-        self,
-        recording: str,
-        frame_index: int,
-        boxes: Sequence[LabeledBox],
-        *,
-        verified: bool,
-        base_version: int,
-    ) -> FrameAnnotation:
-        """Replace the frame's boxes and verified flag; `base_version` is the version the
-        change was made on. Raises VersionConflict when that is not the stored version."""
-
-        def update(current: FrameAnnotation) -> FrameAnnotation:
-            if current.version != base_version:
-                raise VersionConflict(current)
-            return replace(current, boxes=tuple(boxes), verified=verified)
-
-        return self.update_frames(recording, [frame_index], update)[0]
-
     def update_frames(
         self, recording: str, frame_indices: Iterable[int], update: FrameUpdate
     ) -> list[FrameAnnotation]:
-        """Apply `update` to each frame in one transaction; returns the frames it changed,
-        with their new versions. An exception from `update` rolls everything back."""
+        """One transaction, rolled back when `update` raises."""
         changed: list[FrameAnnotation] = []
         now_utc = datetime.now(UTC).isoformat(timespec="milliseconds")
         with self._lock:
@@ -165,13 +111,11 @@ class AnnotationStore:
         return changed
 
     def classes(self) -> list[str]:
-        """The project's class list, the default class first; `bowl` until one is set."""
         with self._lock:
             rows = self._db.execute("SELECT name FROM classes ORDER BY position").fetchall()
         return [row[0] for row in rows] or [DEFAULT_CLASS]
 
     def set_classes(self, names: Sequence[str]) -> None:
-        """Replace the class list (the first one is the default class)."""
         if not names or len(set(names)) != len(names):
             raise ValueError("the class list must be non-empty and without repeats")
         with self._lock:
