@@ -17,6 +17,7 @@ from fastapi.testclient import TestClient
 
 from labeler.app import create_app
 from labeler.config import LabelerConfig
+from labeler.label_store import LabelStore
 
 HOST = "127.0.0.1"
 PORT = 8765
@@ -33,9 +34,12 @@ def save_body(boxes: list[dict], base_version: int, verified: bool = False) -> d
 
 
 @contextmanager
-def labeler_client(folder: Path, **config: Any) -> Iterator[TestClient]:
-    """The real app, started and stopped, with requests addressed to 127.0.0.1:8765."""
-    app = create_app(LabelerConfig(folder, HOST, PORT, **config))
+def labeler_client(
+    folder: Path, store: LabelStore | None = None, **config: Any
+) -> Iterator[TestClient]:
+    """The real app, started and stopped, with requests addressed to 127.0.0.1:8765; its
+    labels in `store`, or in the folder's SQLite file without one."""
+    app = create_app(LabelerConfig(folder, HOST, PORT, **config), store)
     with TestClient(app, base_url=BASE_URL) as client:
         yield client
 
