@@ -12,6 +12,7 @@ from pathlib import Path
 import numpy as np
 
 from avil_model.config import NetworkConfig, TrainConfig
+from collector.recording import contract
 from collector.recording.types import BoxPx, FoodState, SpoonTipPose
 from collector.recording.writer import EpisodeWriter
 from collector.sim.scene_config import SceneConfig
@@ -72,8 +73,11 @@ def write_labeled_recordings(
     scene: SceneConfig | None = None,
     label: bool = True,
     first_episode: int = 0,
+    camera_hz: float = contract.DEFAULT_CAMERA_HZ,
+    control_hz: float = contract.DEFAULT_CONTROL_HZ,
 ) -> list[Path]:
-    """`episodes` recordings in `folder`, pre-annotated and verified through the labeler."""
+    """`episodes` recordings in `folder`, pre-annotated and verified through the labeler,
+    recorded at `camera_hz` and `control_hz`."""
     folder.mkdir(parents=True, exist_ok=True)
     scene = scene or SceneConfig(bowl="TG", food="granular", position="P1")
     paths = []
@@ -83,6 +87,8 @@ def write_labeled_recordings(
             f"ep{episode:03d}",
             scene_config=scene.to_dict(),
             camera=camera(WIDTH_PX, HEIGHT_PX),
+            camera_hz=camera_hz,
+            control_hz=control_hz,
             log_time_start_ns=0,
         )
         with EpisodeWriter(config) as writer:

@@ -4,7 +4,9 @@ Each recording is one episode. Its camera frames are decoded and resized once in
 tensor, so epochs never decode JPEGs again; the joint vector of a frame is the one recorded
 at the frame's timestamp (the recording contract pairs them exactly). Labeled frames carry
 the bowl mask resized to the training resolution and the labeled boxes in normalized image
-coordinates.
+coordinates. Every episode of a training run shares one camera rate, control rate and set
+of camera intrinsics (`TrainingCamera`); a recording that differs is refused before any
+training.
 """
 
 from __future__ import annotations
@@ -22,6 +24,7 @@ import torch
 from avil_model.config import ConditionFilter, NetworkConfig
 from avil_model.data.labels import FrameLabel, recording_labels
 from avil_model.errors import TrainingInputError
+from avil_model.training.training_camera import TrainingCamera
 from collector.recording import contract
 from collector.recording.reader import Recording, open_recording
 from collector.recording.types import RecordingError
@@ -43,6 +46,14 @@ class Episode:
 
     def __len__(self) -> int:
         return int(self.images.shape[0])
+
+
+@dataclass(frozen=True)
+class LoadedEpisodes:
+    """The episodes of a recordings folder and the camera they were all recorded with."""
+
+    episodes: list[Episode]
+    camera: TrainingCamera
 
 
 def recording_paths(folder: Path) -> list[Path]:
@@ -68,9 +79,12 @@ def load_episodes(
     network: NetworkConfig,
     conditions: ConditionFilter,
     label_source: LabelSource,
-) -> list[Episode]:
-    """Every recording of `folder` whose scene matches `conditions`, decoded and labeled."""
+) -> LoadedEpisodes:
+    """Every recording of `folder` whose scene matches `conditions`, decoded and labeled;
+    a recording whose camera rate, control rate or intrinsics differ from the first one's
+    is a one-line error naming it, the field and both values."""
     episodes, skipped = [], Counter()
+    camera: TrainingCamera | None = None
     for path in recording_paths(folder):
         try:
             with open_recording(path) as recording:
@@ -78,15 +92,19 @@ def load_episodes(
                 if not conditions.accepts(scene):
                     skipped[f"{scene.get('bowl')}/{scene.get('food')}/{scene.get('position')}"] += 1
                     continue
+                if camera is None:
+                    camera = TrainingCamera.of_recording(recording)
+                else:
+                    _require_same_camera(camera, episodes[0].path, recording)
                 episodes.append(_decode(recording, network, label_source(folder, path)))
         except RecordingError as error:
             raise TrainingInputError(str(error)) from error
-    if not episodes:
+    if camera is None:
         found = ", ".join(f"{name} x{count}" for name, count in sorted(skipped.items()))
         raise TrainingInputError(
             f"{folder}: no recordings match the condition filters {conditions} (found {found})"
         )
-    return episodes
+    return LoadedEpisodes(episodes, camera)
 
 
 def labeler_source(verified_only: bool) -> LabelSource:
@@ -96,6 +114,16 @@ def labeler_source(verified_only: bool) -> LabelSource:
         return recording_labels(folder, path, verified_only=verified_only)
 
     return source
+
+
+def _require_same_camera(camera: TrainingCamera, first: Path, recording: Recording) -> None:
+    differences = camera.differences(TrainingCamera.of_recording(recording))
+    if differences:
+        field = differences[0]
+        raise TrainingInputError(
+            f"{recording.path}: {field.name} is {field.theirs:g}, {first.name} has "
+            f"{field.ours:g}; train on recordings of one camera, camera rate and control rate"
+        )
 
 
 def _decode(recording: Recording, network: NetworkConfig, labels: dict[int, FrameLabel]) -> Episode:

@@ -3,6 +3,9 @@ joint vectors out (execute the first, as in the paper's MPC-style loop).
 
     predictor = load_predictor(Path("runs/avil/checkpoint"))
     q_next_rad = predictor.predict(rgb, joint_history_rad)[0]
+
+The predicted vectors are one camera frame apart: run the predictor at the camera rate,
+control rate and camera of its training data, `predictor.training_camera`.
 """
 
 from __future__ import annotations
@@ -19,6 +22,7 @@ from avil_model.data.samples import JointNormalization
 from avil_model.errors import CheckpointError
 from avil_model.network.avil_network import AvilNetwork, attention_centroid, images_to_input
 from avil_model.training.checkpoint import read_model
+from avil_model.training.training_camera import TRAINING_CAMERA_KEY, TrainingCamera
 from collector.recording.contract import JOINT_COUNT
 
 
@@ -32,11 +36,16 @@ class AvilPredictor:
     """A loaded checkpoint on one device; `predict` runs batch 1 without gradients."""
 
     def __init__(
-        self, network: AvilNetwork, normalization: JointNormalization, device: torch.device
+        self,
+        network: AvilNetwork,
+        normalization: JointNormalization,
+        training_camera: TrainingCamera,
+        device: torch.device,
     ) -> None:
         self.network = network.eval().requires_grad_(False)
         self.config: NetworkConfig = network.config
         self.normalization = normalization
+        self.training_camera = training_camera  # the rates and intrinsics it was trained on
         self.device = device
 
     def predict(self, rgb: np.ndarray, joint_history_rad: np.ndarray) -> np.ndarray:
@@ -91,6 +100,7 @@ def load_predictor(checkpoint_dir: Path, device: str = "cpu") -> AvilPredictor:
         )
     try:
         normalization = JointNormalization.from_dict(sidecar["normalization"])
+        training_camera = TrainingCamera.from_dict(sidecar[TRAINING_CAMERA_KEY])
         network = AvilNetwork(
             NetworkConfig.from_dict(sidecar["network"]),
             torch.from_numpy(normalization.step_scale),
@@ -104,4 +114,4 @@ def load_predictor(checkpoint_dir: Path, device: str = "cpu") -> AvilPredictor:
         ) from error
     torch_device = torch.device(device)
     network.to(torch_device, memory_format=torch.channels_last)
-    return AvilPredictor(network, normalization, torch_device)
+    return AvilPredictor(network, normalization, training_camera, torch_device)

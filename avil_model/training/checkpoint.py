@@ -4,7 +4,9 @@
     <run>/checkpoints/s1-e0003-b000000/
         model.safetensors     f1-f4 weights
         model.json            format version, network config, joint names, resolution,
-                              joint normalization, training progress
+                              joint normalization, training progress, the training data's
+                              conditions, episodes, camera and control rates and camera
+                              intrinsics
         train_state.safetensors / train_state.json   optimizer, RNG and sampler position
 
 A checkpoint folder is complete before the symlink points at it, so a kill at any moment
@@ -29,8 +31,10 @@ from collector.recording import contract
 from collector.recording.durable_files import fsync_path
 
 FORMAT_NAME = "avil-checkpoint"
-FORMAT_VERSION = 3  # 2: the head works in displacements; 3: it standardizes the centroid
-READABLE_FORMAT_VERSIONS = frozenset({3})
+# 2: the head works in displacements; 3: it standardizes the centroid; 4: the sidecar records
+# the training data's camera rate, control rate and camera intrinsics (training_camera)
+FORMAT_VERSION = 4
+READABLE_FORMAT_VERSIONS = frozenset({4})
 MODEL_WEIGHTS = "model.safetensors"
 MODEL_SIDECAR = "model.json"
 STATE_TENSORS = "train_state.safetensors"

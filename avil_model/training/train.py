@@ -45,6 +45,7 @@ from avil_model.training.train_state import (
     rng_tensors,
 )
 from avil_model.training.trained_conditions import TRAINED_CONDITIONS_KEY, conditions_of
+from avil_model.training.training_camera import TRAINING_CAMERA_KEY
 from collector.recording import contract
 
 QUALITY_JSON = "attention_quality.json"
@@ -73,7 +74,8 @@ def train(config: TrainConfig, label_source: LabelSource | None = None) -> RunRe
 class _Run:
     def __init__(self, config: TrainConfig, label_source: LabelSource, processes: Processes):
         self.config, self.processes, self.device = config, processes, processes.device
-        episodes = load_episodes(config.recordings, config.network, config.conditions, label_source)
+        loaded = load_episodes(config.recordings, config.network, config.conditions, label_source)
+        episodes, self.camera = loaded.episodes, loaded.camera
         train_episodes, validation_episodes = split_episodes(
             episodes, config.validation_fraction, config.seed
         )
@@ -220,6 +222,7 @@ class _Run:
             },
             "conditions": asdict(self.config.conditions),
             TRAINED_CONDITIONS_KEY: self._trained_conditions,
+            TRAINING_CAMERA_KEY: self.camera.to_dict(),
             "episodes": {
                 "train": list(self.train.episode_names),
                 "validation": list(self.validation.episode_names),

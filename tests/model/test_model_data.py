@@ -37,7 +37,9 @@ def recordings(tmp_path_factory: pytest.TempPathFactory) -> Path:
 
 
 def test_frames_are_cached_resized_and_masks_come_from_the_labeler(recordings: Path) -> None:
-    episodes = load_episodes(recordings, TINY_NETWORK, ConditionFilter(), labeler_source(False))
+    episodes = load_episodes(
+        recordings, TINY_NETWORK, ConditionFilter(), labeler_source(False)
+    ).episodes
     episode = episodes[0]
     assert episode.images.dtype == torch.uint8
     assert tuple(episode.images.shape) == (FRAMES, 3, 24, 32)
@@ -58,7 +60,7 @@ def test_frames_are_cached_resized_and_masks_come_from_the_labeler(recordings: P
 def test_history_pads_episode_starts_and_actions_stop_before_the_end(recordings: Path) -> None:
     episodes = load_episodes(
         recordings, TINY_NETWORK, ConditionFilter(bowls=("TG",)), labeler_source(False)
-    )
+    ).episodes
     normalization = JointNormalization.fit([e.joints_rad for e in episodes])
     split = build_split(episodes[:2], TINY_NETWORK, normalization)
     per_episode = FRAMES - TINY_NETWORK.future_steps
@@ -79,7 +81,9 @@ def test_history_pads_episode_starts_and_actions_stop_before_the_end(recordings:
 
 
 def test_split_is_by_episode_and_normalization_uses_the_training_split(recordings: Path) -> None:
-    episodes = load_episodes(recordings, TINY_NETWORK, ConditionFilter(), labeler_source(False))
+    episodes = load_episodes(
+        recordings, TINY_NETWORK, ConditionFilter(), labeler_source(False)
+    ).episodes
     train, validation = split_episodes(episodes, 0.34, seed=3)
     assert len(train) + len(validation) == 6 and len(validation) == 2
     assert not {e.path for e in train} & {e.path for e in validation}
@@ -96,11 +100,11 @@ def test_condition_filters_read_the_scene_config(recordings: Path) -> None:
         TINY_NETWORK,
         ConditionFilter(bowls=("TG",), foods=("granular",)),
         labeler_source(False),
-    )
+    ).episodes
     assert [e.scene_config["bowl"] for e in only_tg] == ["TG"] * 4
     only_ps = load_episodes(
         recordings, TINY_NETWORK, ConditionFilter(positions=("P2",)), labeler_source(False)
-    )
+    ).episodes
     assert [e.path.name for e in only_ps] == ["ep004.mcap", "ep005.mcap"]
 
 
@@ -110,8 +114,10 @@ def test_verified_only_skips_pre_annotations_that_nobody_verified(tmp_path: Path
     path = folder / "ep000.mcap"
     preannotate_from_ground_truth(folder, path)
     verify_frames(folder, path, [2, 3])
-    verified = load_episodes(folder, TINY_NETWORK, ConditionFilter(), labeler_source(True))
-    everything = load_episodes(folder, TINY_NETWORK, ConditionFilter(), labeler_source(False))
+    verified = load_episodes(folder, TINY_NETWORK, ConditionFilter(), labeler_source(True)).episodes
+    everything = load_episodes(
+        folder, TINY_NETWORK, ConditionFilter(), labeler_source(False)
+    ).episodes
     assert sorted(verified[0].masks) == [2, 3]
     assert len(everything[0].masks) == FRAMES
 
