@@ -18,6 +18,7 @@ from typing import Any
 from tqdm import tqdm
 
 from avil_model.evaluation.baseline import BaselinePolicy
+from avil_model.evaluation.compatibility import require_matching_camera
 from avil_model.evaluation.grid import GridSpec, Trial, build_grid
 from avil_model.evaluation.rollout import Policy, RolloutConfig, TrialResult, run_rollout
 from collector.sim.scene_config import SceneConfig
@@ -125,6 +126,7 @@ def _rows(
 
 def run_evaluation(config: EvaluationConfig) -> list[dict[str, Any]]:
     """Run every trial of the grid not yet in the output folder; return all result rows."""
+    require_matching_camera(config.checkpoint, config.rollout)
     if "avil" in config.grid.methods and config.checkpoint is None:
         raise ValueError("evaluating avil needs a checkpoint; or evaluate the baseline alone")
     if config.workers < 1:
