@@ -9,7 +9,7 @@ import numpy as np
 from mcap.writer import Writer as McapWriter
 from mcap_protobuf.schema import register_schema
 
-from collector.recording import contract
+from collector.recording import codecs, contract
 from collector.recording import messages as recording_messages
 from collector.recording.metadata import EpisodeInfo, start_records
 from collector.recording.types import BoxPx, CameraIntrinsics, FoodState, Outcome, SpoonTipPose
@@ -44,6 +44,19 @@ def ground_truth(index: int) -> dict[str, Any]:
     }
 
 
+def frame_values(
+    index: int, ground_truth_topics: tuple[str, ...] = codecs.GROUND_TRUTH_TOPICS
+) -> dict[str, Any]:
+    """`ground_truth(index)` with only the ground truth of `ground_truth_topics`: the
+    write_frame keyword arguments besides rgb of a recording that declares them."""
+    declared = {codecs.CODEC_BY_TOPIC[topic].name for topic in ground_truth_topics}
+    return {
+        name: value
+        for name, value in ground_truth(index).items()
+        if name == codecs.JOINT_STATES.name or name in declared
+    }
+
+
 def writer_config(folder: Path, name: str = "episode", **overrides: Any) -> EpisodeWriterConfig:
     values: dict[str, Any] = {
         "folder": folder,
@@ -70,7 +83,7 @@ def write_episode(
     with EpisodeWriter(config) as writer:
         for index in frame_indices:
             rgb = gradient_rgb(index, config.camera.width_px, config.camera.height_px)
-            writer.write_frame(index, rgb=rgb, **ground_truth(index))
+            writer.write_frame(index, rgb=rgb, **frame_values(index, config.ground_truth_topics))
         return writer.close(outcome)
 
 
@@ -81,11 +94,12 @@ def write_raw_mcap(
     time_offsets_ns: dict[int, int] | None = None,
     metadata_overrides: dict[str, dict[str, str]] | None = None,
     foreign_schema_topic: str | None = None,
+    topics: tuple[str, ...] = tuple(codecs.CODEC_BY_TOPIC),
 ) -> Path:
-    """An MCAP file written without EpisodeWriter, to break the contract on purpose: `skip`
-    leaves out (topic, frame) messages, `time_offsets_ns` shifts frames off the cadence,
-    `metadata_overrides` replaces keys of the metadata records, `foreign_schema_topic`
-    gets a ROS 2 schema instead of ours."""
+    """An MCAP file written without EpisodeWriter, to break the contract on purpose: only
+    `topics` get channels, `skip` leaves out (topic, frame) messages, `time_offsets_ns`
+    shifts frames off the cadence, `metadata_overrides` replaces keys of the metadata
+    records, `foreign_schema_topic` gets a ROS 2 schema instead of ours."""
     info = EpisodeInfo(
         operator="test",
         scene_config=SCENE.to_dict(),
@@ -100,9 +114,11 @@ def write_raw_mcap(
         writer = McapWriter(stream, chunk_size=contract.CHUNK_SIZE_BYTES)
         writer.start()
         channels = {
-            topic: writer.register_channel(topic, "protobuf", register_schema(writer, cls))
-            for topic, cls in recording_messages.MESSAGE_CLASS_BY_TOPIC.items()
-            if topic != foreign_schema_topic
+            codec.topic: writer.register_channel(
+                codec.topic, "protobuf", register_schema(writer, codec.message_class)
+            )
+            for codec in codecs.CODECS
+            if codec.topic in topics and codec.topic != foreign_schema_topic
         }
         if foreign_schema_topic is not None:
             schema_id = writer.register_schema("sensor_msgs/msg/CompressedImage", "ros2msg", b"")
@@ -114,30 +130,20 @@ def write_raw_mcap(
         for index in range(frame_count):
             log_time_ns = contract.frame_log_time_ns(LOG_TIME_START_NS, index, CAMERA_HZ)
             log_time_ns += (time_offsets_ns or {}).get(index, 0)
-            for topic, message in _frame_messages(index, log_time_ns).items():
-                if (topic, index) not in skip:
-                    data = message.SerializeToString()
+            for topic, data in _frame_messages(index, log_time_ns).items():
+                if topic in channels and (topic, index) not in skip:
                     writer.add_message(channels[topic], log_time_ns, data, log_time_ns)
         writer.finish()
     return path
 
 
-def _frame_messages(index: int, log_time_ns: int) -> dict[str, Any]:
-    truth = ground_truth(index)
-    jpeg = recording_messages.encode_jpeg(gradient_rgb(index), 90)
+def _frame_messages(index: int, log_time_ns: int) -> dict[str, bytes]:
+    """Every topic's serialized message at frame `index`, a calibration included."""
+    values = {
+        **ground_truth(index),
+        codecs.CAMERA_IMAGE.name: recording_messages.encode_jpeg(gradient_rgb(index), 90),
+        codecs.CAMERA_CALIBRATION.name: camera(),
+    }
     return {
-        contract.TOPIC_CAMERA_IMAGE: recording_messages.image_message(jpeg, log_time_ns),
-        contract.TOPIC_CAMERA_CALIBRATION: recording_messages.calibration_message(
-            camera(), log_time_ns
-        ),
-        contract.TOPIC_JOINT_STATES: recording_messages.joints_message(
-            truth["joint_positions_rad"], log_time_ns
-        ),
-        contract.TOPIC_BOWL_BOX: recording_messages.bowl_box_message(
-            truth["bowl_box"], log_time_ns
-        ),
-        contract.TOPIC_SPOON_TIP: recording_messages.spoon_tip_message(
-            truth["spoon_tip"], log_time_ns
-        ),
-        contract.TOPIC_FOOD_STATE: recording_messages.food_state_message(truth["food_state"]),
+        codec.topic: codec.serialize(values[codec.name], log_time_ns) for codec in codecs.CODECS
     }

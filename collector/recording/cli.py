@@ -1,8 +1,8 @@
 """`avil-recordings`: list, show, verify, recover and delete episode recordings.
 
-A thin layer over `recording_catalog`, `recording_reader`, `recording_verify` and
-`recovery`. Exit codes: 0 success, 1 a verification failed or something was left undone,
-2 bad input (one line on stderr, no traceback).
+A thin layer over `catalog`, `reader`, `verify` and `recovery`. Exit codes: 0 success, 1 a
+verification failed or something was left undone, 2 bad input (one line on stderr, no
+traceback).
 """
 
 from __future__ import annotations
@@ -112,6 +112,8 @@ def _show(arguments: argparse.Namespace) -> int:
                 if outcome is None
                 else f"score {outcome.score:g}, override {outcome.score_override}"
             ),
+            "ground truth: "
+            + (", ".join(recording.ground_truth_topics) or "none (a camera and joints only)"),
             "topics:",
             *(f"  {topic}: {count}" for topic, count in sorted(recording.message_counts().items())),
             "scene config:",

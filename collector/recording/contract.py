@@ -3,11 +3,13 @@
 Every package that writes or reads recordings imports names from here and spells none of
 them again.
 
-An avil recording is one MCAP file per episode. Every camera frame is one message on each
-of the `PAIRED_TOPICS`, all with the same log time and publish time: the exact simulation
-time of the frame, `log_time_start_ns + round(frame_index * 1e9 / camera_hz)`
-(`frame_log_time_ns`). The camera calibration is repeated at a low rate. Episode facts are
-MCAP metadata records named `METADATA_*`, every value a string.
+An avil recording is one MCAP file per episode. Every camera frame is one message on the
+camera image and joint states topics, and on each ground-truth topic (bowl box, spoon tip,
+food state) the recording carries, all with the same log time and publish time: the exact
+simulation time of the frame, `log_time_start_ns + round(frame_index * 1e9 / camera_hz)`
+(`frame_log_time_ns`). The camera calibration is repeated at a low rate. Which topics are
+required and how each is encoded is the table in `collector.recording.codecs`. Episode facts
+are MCAP metadata records named `METADATA_*`, every value a string.
 """
 
 from __future__ import annotations
@@ -60,15 +62,6 @@ SCHEMA_BY_TOPIC: dict[str, str] = {
     TOPIC_SPOON_TIP: "foxglove.PoseInFrame",
     TOPIC_FOOD_STATE: "avil.FoodState",
 }
-PAIRED_TOPICS: tuple[str, ...] = (
-    TOPIC_CAMERA_IMAGE,
-    TOPIC_JOINT_STATES,
-    TOPIC_BOWL_BOX,
-    TOPIC_SPOON_TIP,
-    TOPIC_FOOD_STATE,
-)
-"""Topics with exactly one message per camera frame, at the frame's timestamp."""
-
 CAMERA_FRAME_ID = "camera_optical"  # +x right, +y down, +z along the optical axis
 WORLD_FRAME_ID = "world"  # origin at the robot base on the table top, +z up
 IMAGE_FORMAT = "jpeg"

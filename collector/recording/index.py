@@ -2,9 +2,10 @@
 
 Opening a recording reads the summary (schemas, channels, chunk indexes) and, for every
 chunk, only the message index records that follow it: (log time, offset) per message. From
-those it checks that the file follows the contract (schemas, one message per frame on every
-paired topic) and keeps the sorted frame log times, so a frame is found by bisection and
-read by decompressing the one chunk that holds it.
+those it checks that the file follows the contract (schemas, every required topic, one
+message per frame on each paired topic it has: the required ones and the ground truth it
+carries) and keeps the sorted frame log times, so a frame is found by bisection and read by
+decompressing the one chunk that holds it.
 """
 
 from __future__ import annotations
@@ -24,15 +25,17 @@ from mcap.records import MessageIndex
 from mcap.summary import Summary
 from mcap.well_known import MessageEncoding, SchemaEncoding
 
-from collector.recording import contract
+from collector.recording import codecs, contract
 from collector.recording.types import RecordingError
 
 
 @dataclass(frozen=True)
 class FrameIndex:
-    """Sorted log times (ns) of the frames, and the channel id of each contract topic."""
+    """Sorted log times (ns) of the frames, the paired topics, and the channel id of each
+    contract topic the file has."""
 
     frame_times_ns: np.ndarray  # int64, strictly increasing, one per camera frame
+    frame_codecs: tuple[codecs.TopicCodec, ...]  # the required paired topics and the ground truth
     channel_ids: dict[str, int]  # contract topic -> channel id
     summary: Summary
 
@@ -61,10 +64,13 @@ def open_seeking_reader(stream: IO[bytes], path: Path) -> tuple[SeekingReader, S
 def build_frame_index(stream: IO[bytes], summary: Summary, path: Path) -> FrameIndex:
     """Check the channels against the contract and collect the frame times."""
     channel_ids = _contract_channel_ids(summary, path)
+    frame_codecs = codecs.frame_codecs(channel_ids)
     times_by_channel = _message_times_by_channel(stream, summary, set(channel_ids.values()), path)
     paired_times = {
-        topic: np.sort(np.array(times_by_channel.get(channel_ids[topic], []), dtype=np.int64))
-        for topic in contract.PAIRED_TOPICS
+        codec.topic: np.sort(
+            np.array(times_by_channel.get(channel_ids[codec.topic], []), dtype=np.int64)
+        )
+        for codec in frame_codecs
     }
     frame_times_ns = paired_times[contract.TOPIC_CAMERA_IMAGE]
     if frame_times_ns.size == 0:
@@ -81,15 +87,16 @@ def build_frame_index(stream: IO[bytes], summary: Summary, path: Path) -> FrameI
                 f"unpaired topics: {topic} has {times.size} messages for {frame_times_ns.size} "
                 f"camera frames (first mismatch at log time {first} ns)",
             )
-    return FrameIndex(frame_times_ns, channel_ids, summary)
+    return FrameIndex(frame_times_ns, frame_codecs, channel_ids, summary)
 
 
 def _contract_channel_ids(summary: Summary, path: Path) -> dict[str, int]:
     channel_ids: dict[str, int] = {}
     for channel in summary.channels.values():
-        expected = contract.SCHEMA_BY_TOPIC.get(channel.topic)
-        if expected is None:
+        codec = codecs.CODEC_BY_TOPIC.get(channel.topic)
+        if codec is None:
             continue
+        expected = codec.schema_name
         schema = summary.schemas.get(channel.schema_id)
         actual = "no schema" if schema is None else f"{schema.encoding} schema {schema.name!r}"
         if (
@@ -105,9 +112,9 @@ def _contract_channel_ids(summary: Summary, path: Path) -> dict[str, int]:
         if channel.topic in channel_ids:
             raise RecordingError(path, f"topic {channel.topic} has more than one channel")
         channel_ids[channel.topic] = channel.id
-    missing = [topic for topic in contract.SCHEMA_BY_TOPIC if topic not in channel_ids]
+    missing = [topic for topic in codecs.REQUIRED_TOPICS if topic not in channel_ids]
     if missing:
-        raise RecordingError(path, f"lacks the topics {', '.join(missing)}")
+        raise RecordingError(path, f"lacks the required topics {', '.join(missing)}")
     return channel_ids
 
 

@@ -6,6 +6,7 @@ positions (`JointStates`), the bowl box drawn on the image (`ImageAnnotations`) 
 tip (`PoseInFrame`). The food-state counts have no Foxglove schema; they are a four-field
 protobuf message of our own, `avil.FoodState`, built here from a descriptor (protobuf keeps it
 self-describing in the file, so any protobuf MCAP reader decodes it and Foxglove plots it).
+`collector.recording.codecs` says which of these each topic uses.
 """
 
 from __future__ import annotations
@@ -60,19 +61,6 @@ def _food_state_message_class() -> type[Any]:
 
 FoodStateMessage = _food_state_message_class()
 """The protobuf class of `avil.FoodState` (four uint32 piece counts)."""
-
-MESSAGE_CLASS_BY_TOPIC: dict[str, type[Any]] = {
-    contract.TOPIC_CAMERA_IMAGE: CompressedImage,
-    contract.TOPIC_CAMERA_CALIBRATION: CameraCalibration,
-    contract.TOPIC_JOINT_STATES: JointStates,
-    contract.TOPIC_BOWL_BOX: ImageAnnotations,
-    contract.TOPIC_SPOON_TIP: PoseInFrame,
-    contract.TOPIC_FOOD_STATE: FoodStateMessage,
-}
-assert all(
-    cls.DESCRIPTOR.full_name == contract.SCHEMA_BY_TOPIC[topic]
-    for topic, cls in MESSAGE_CLASS_BY_TOPIC.items()
-)
 
 
 def _timestamp(log_time_ns: int) -> Timestamp:

@@ -5,11 +5,14 @@
         q_rad = recording.joints(10)  # (6,), contract.JOINT_NAMES order
         for frame in recording.iter_frames():
             ...
+        recording.ground_truth_topics  # those of contract's ground-truth topics the file has
 
 Opening reads only the summary and message indexes (`collector.recording.index`); a frame
 read decompresses the one chunk that holds it (chunks are 64 KiB). Frames are numbered
-0..len-1 in log-time order. Any file that is not a readable recording raises one
-`RecordingError` naming the file and the problem.
+0..len-1 in log-time order, each with the messages of every paired topic the file has: the
+camera image and joint states, and the ground truth it was recorded with (none from a real
+camera and arm). Any file that is not a readable recording raises one `RecordingError`
+naming the file and the problem.
 """
 
 from __future__ import annotations
@@ -25,7 +28,7 @@ import numpy as np
 from google.protobuf.message import DecodeError
 from mcap.exceptions import McapError
 
-from collector.recording import contract, messages
+from collector.recording import codecs, messages
 from collector.recording.index import FrameIndex, build_frame_index, open_seeking_reader
 from collector.recording.metadata import RecordingMetadata, parse_metadata
 from collector.recording.types import (
@@ -43,15 +46,20 @@ _MCAP_READ_ERRORS = (McapError, struct.error, ValueError, EOFError)
 
 @dataclass(frozen=True)
 class RecordedFrame:
-    """One camera frame and everything recorded with it."""
+    """One camera frame and everything recorded with it.
+
+    The ground-truth fields are None when the recording lacks their topic
+    (`Recording.ground_truth_topics`); `bowl_box` is None too when the bowl was out of view.
+    The fields after the timestamp are named by `codecs.FRAME_CODECS`.
+    """
 
     index: int  # 0..len-1
     timestamp_ns: int  # log time: log_time_start_ns + simulation time of the frame
     jpeg: bytes
     joint_positions_rad: np.ndarray  # (6,), contract.JOINT_NAMES order
-    bowl_box: BoxPx | None  # None when the bowl was not in view
-    spoon_tip: SpoonTipPose  # T_world_tip
-    food_state: FoodState
+    bowl_box: BoxPx | None
+    spoon_tip: SpoonTipPose | None  # T_world_tip
+    food_state: FoodState | None
 
     def rgb(self) -> np.ndarray:
         """The decoded image, HxWx3 uint8 RGB."""
@@ -93,6 +101,11 @@ class Recording:
         return self.metadata.info.camera_hz
 
     @property
+    def ground_truth_topics(self) -> tuple[str, ...]:
+        """The ground-truth topics (of `codecs.GROUND_TRUTH_TOPICS`) every frame carries."""
+        return tuple(codec.topic for codec in self._index.frame_codecs if not codec.required)
+
+    @property
     def duration_s(self) -> float:
         """Frame count times the camera period."""
         return len(self) / self.camera_hz
@@ -118,7 +131,7 @@ class Recording:
                 lambda: {
                     channel.topic: message.data
                     for _, channel, message in self._reader.iter_messages(
-                        topics=contract.PAIRED_TOPICS,
+                        topics=self._frame_topics,
                         starting_at=log_time_ns,
                         ending_at=log_time_ns,
                     )
@@ -137,20 +150,24 @@ class Recording:
         return self.frame(index).joint_positions_rad
 
     def bowl_box(self, index: int) -> BoxPx | None:
-        return self.frame(index).bowl_box
+        """The bowl's box on frame `index`, None when out of view; a recording without the
+        bowl-box topic raises RecordingError (its frames have no box to speak of)."""
+        return self._ground_truth(index, codecs.BOWL_BOX).bowl_box
 
     def tip_pose(self, index: int) -> SpoonTipPose:
-        return self.frame(index).spoon_tip
+        """T_world_tip of frame `index`; RecordingError without the spoon-tip topic."""
+        return self._ground_truth(index, codecs.SPOON_TIP).spoon_tip
 
     def food_state(self, index: int) -> FoodState:
-        return self.frame(index).food_state
+        """The food counts of frame `index`; RecordingError without the food-state topic."""
+        return self._ground_truth(index, codecs.FOOD_STATE).food_state
 
     def iter_frames(self) -> Iterator[RecordedFrame]:
         """Every frame in order, reading the file once from start to end."""
         index, group_time_ns, group = 0, 0, {}
         try:
             for _, channel, message in self._reader.iter_messages(
-                topics=contract.PAIRED_TOPICS, log_time_order=True
+                topics=self._frame_topics, log_time_order=True
             ):
                 if group and message.log_time != group_time_ns:
                     yield self._decode_frame(index, group_time_ns, group)
@@ -187,28 +204,32 @@ class Recording:
             raise IndexError(f"frame {index} out of range for {len(self)} frames in {self.path}")
         return index % len(self)
 
+    @property
+    def _frame_topics(self) -> list[str]:
+        return [codec.topic for codec in self._index.frame_codecs]
+
+    def _ground_truth(self, index: int, codec: codecs.TopicCodec) -> RecordedFrame:
+        """Frame `index`, which must carry `codec`'s topic."""
+        if codec.topic not in self.ground_truth_topics:
+            raise RecordingError(
+                self.path, f"has no {codec.topic} topic (recorded without that ground truth)"
+            )
+        return self.frame(index)
+
     def _decode_frame(self, index: int, log_time_ns: int, raw: dict[str, bytes]) -> RecordedFrame:
-        missing = [topic for topic in contract.PAIRED_TOPICS if topic not in raw]
+        frame_codecs = self._index.frame_codecs
+        missing = [codec.topic for codec in frame_codecs if codec.topic not in raw]
         if missing:
             raise RecordingError(self.path, f"frame {index} lacks {', '.join(missing)}")
-
-        def decode(topic: str) -> Any:
-            return messages.MESSAGE_CLASS_BY_TOPIC[topic].FromString(raw[topic])
-
         try:
-            return RecordedFrame(
-                index=index,
-                timestamp_ns=log_time_ns,
-                jpeg=messages.jpeg_from_message(decode(contract.TOPIC_CAMERA_IMAGE)),
-                joint_positions_rad=messages.joints_from_message(
-                    decode(contract.TOPIC_JOINT_STATES)
-                ),
-                bowl_box=messages.bowl_box_from_message(decode(contract.TOPIC_BOWL_BOX)),
-                spoon_tip=messages.spoon_tip_from_message(decode(contract.TOPIC_SPOON_TIP)),
-                food_state=messages.food_state_from_message(decode(contract.TOPIC_FOOD_STATE)),
-            )
+            values = {codec.name: codec.parse(raw[codec.topic]) for codec in frame_codecs}
         except (DecodeError, ValueError) as error:
             raise RecordingError(self.path, f"frame {index} is malformed: {error}") from error
+        return RecordedFrame(
+            index=index,
+            timestamp_ns=log_time_ns,
+            **{codec.name: values.get(codec.name) for codec in codecs.FRAME_CODECS},
+        )
 
     def _guard(self, read: Callable[[], _Result]) -> _Result:
         """Run a read of the MCAP file, turning the mcap library's errors into RecordingError."""

@@ -4,7 +4,8 @@ and damaged `<name>.mcap` files (truncated by a copy or a full disk) into sound 
 A crashed writer leaves a file without a footer or summary: the official readers refuse it.
 Its data section, though, holds every chunk finished before the crash, each with a CRC. The
 recovery reads the records in order up to the first one that is cut off or fails its CRC,
-keeps every frame that has all its paired messages, copies the messages and metadata
+keeps every frame that has all its paired messages (the required topics and the ground truth
+the file has channels for), copies the messages and metadata
 records byte for byte into a new file, and adds a `contract.METADATA_RECOVERY` record
 (`recovered=true`). The new file is written as `<name>.recovering.tmp`, synced, renamed to
 `<name>.mcap`, and only then is the partial file removed. A damaged finished recording is
@@ -27,7 +28,7 @@ from mcap.records import Channel, Header, McapRecord, Message, Metadata, Schema
 from mcap.stream_reader import StreamReader
 from mcap.writer import Writer as McapWriter
 
-from collector.recording import contract
+from collector.recording import codecs, contract
 from collector.recording.durable_files import fsync_path
 from collector.recording.metadata import parse_metadata, recovery_record
 from collector.recording.reader import open_recording
@@ -203,9 +204,11 @@ def _next_record(records: Iterator[McapRecord]) -> McapRecord | None:
 def _write_if_complete(
     writer: McapWriter, channels: dict[int, tuple[int, str]], frame: list[Message]
 ) -> int:
-    """Copy the messages of one log time if every paired topic is among them; return 1 if so."""
+    """Copy the messages of one log time if every paired topic of the file is among them
+    (the writer registers all channels before the first frame); return 1 if so."""
     topics = {channels[message.channel_id][1] for message in frame}
-    if not set(contract.PAIRED_TOPICS) <= topics:
+    paired = codecs.frame_codecs(topic for _, topic in channels.values())
+    if not all(codec.topic in topics for codec in paired):
         return 0
     for message in frame:
         writer.add_message(

@@ -1,11 +1,12 @@
 """`verify_recording`: check one file against the whole recording contract.
 
-Beyond what opening a recording checks (MCAP structure, metadata, schemas, one message per
-frame on every paired topic), verification reads every message: it decodes each one with
-the schema stored in the file through the official mcap protobuf decoder, checks the exact
-camera cadence (frame k at `contract.frame_log_time_ns`), publish time = log time = the
-message's own timestamp, the joint names and order, the calibration against the metadata,
-and that every JPEG decodes to the camera's size.
+Beyond what opening a recording checks (MCAP structure, metadata, schemas, every required
+topic, one message per frame on each paired topic the file has: the required ones and the
+ground truth it was recorded with), verification reads every message: it decodes each one
+with the schema stored in the file through the official mcap protobuf decoder, checks the
+exact camera cadence (frame k at `contract.frame_log_time_ns`), publish time = log time =
+the message's own timestamp, the joint names and order, the calibration against the
+metadata, and that every frame decodes, its JPEG to the camera's size.
 """
 
 from __future__ import annotations
@@ -18,8 +19,7 @@ from mcap.exceptions import McapError
 from mcap.reader import make_reader
 from mcap_protobuf.decoder import DecoderFactory
 
-from collector.recording import contract
-from collector.recording.messages import intrinsics_from_message
+from collector.recording import codecs, contract
 from collector.recording.reader import Recording, open_recording
 from collector.recording.types import RecordingError
 
@@ -77,7 +77,7 @@ def _message_problems(recording: Recording) -> list[str]:
         reader = make_reader(stream, validate_crcs=True, decoder_factories=[DecoderFactory()])
         try:
             for _, channel, message, decoded in reader.iter_decoded_messages():
-                if channel.topic not in contract.SCHEMA_BY_TOPIC:
+                if channel.topic not in codecs.CODEC_BY_TOPIC:
                     continue
                 where = f"{channel.topic} at log time {message.log_time} ns"
                 if message.publish_time != message.log_time:
@@ -92,7 +92,7 @@ def _message_problems(recording: Recording) -> list[str]:
                         problems.append(f"{where}: joints {names} are not contract.JOINT_NAMES")
                 if channel.topic == contract.TOPIC_CAMERA_CALIBRATION:
                     calibrations += 1
-                    if intrinsics_from_message(decoded) != recording.camera:
+                    if codecs.CAMERA_CALIBRATION.decode(decoded) != recording.camera:
                         problems.append(f"{where}: calibration differs from the camera metadata")
                 if len(problems) >= 10:
                     return [*problems, "(stopped after 10 problems)"]

@@ -18,6 +18,7 @@ import fcntl
 import math
 import os
 import time
+from collections.abc import Iterable
 from dataclasses import dataclass, field
 from pathlib import Path
 from types import TracebackType
@@ -29,7 +30,7 @@ from mcap.writer import CompressionType
 from mcap.writer import Writer as McapWriter
 from mcap_protobuf.schema import register_schema
 
-from collector.recording import contract
+from collector.recording import codecs, contract
 from collector.recording import messages as recording_messages
 from collector.recording.durable_files import fsync_path
 from collector.recording.metadata import (
@@ -61,6 +62,9 @@ class EpisodeWriterConfig:
     calibration_period_s: float = 1.0  # the calibration is repeated this often (sim time)
     max_chunk_duration_s: float = 0.25  # a chunk is closed after this much sim time at most
     compression: CompressionType = DEFAULT_COMPRESSION
+    # The ground truth every frame carries (codecs.GROUND_TRUTH_TOPICS, or some of them; none
+    # for a real camera and arm): only these get channels.
+    ground_truth_topics: tuple[str, ...] = codecs.GROUND_TRUTH_TOPICS
     # Log time of frame 0; frame k is this plus its simulation time. The default, the wall
     # clock when the config is made, lets Foxglove show the date; pass 0 for reproducible files.
     log_time_start_ns: int = field(default_factory=time.time_ns)
@@ -69,8 +73,9 @@ class EpisodeWriterConfig:
 class EpisodeWriter:
     """Writes the frames of one episode; use it as a context manager.
 
-    Each `write_frame` writes one message on each of `contract.PAIRED_TOPICS`, all at the log
-    time `contract.frame_log_time_ns(log_time_start_ns, frame_index, camera_hz)`.
+    Each `write_frame` writes one message on the camera image and joint states topics and on
+    each of `config.ground_truth_topics`, all at the log time
+    `contract.frame_log_time_ns(log_time_start_ns, frame_index, camera_hz)`.
     """
 
     def __init__(self, config: EpisodeWriterConfig) -> None:
@@ -78,6 +83,10 @@ class EpisodeWriter:
             raise ValueError("camera_hz and control_hz must be > 0")
         if not 0 <= config.jpeg_quality <= 100:
             raise ValueError(f"jpeg_quality must be within 0-100, got {config.jpeg_quality}")
+        self._frame_codecs = _declared_frame_codecs(config.ground_truth_topics)
+        self._ground_truth_names = {
+            codec.name for codec in self._frame_codecs if not codec.required
+        }
         self.config = config
         self.partial_path = contract.partial_path(config.folder, config.name)
         self.final_path = contract.recording_path(config.folder, config.name)
@@ -91,12 +100,13 @@ class EpisodeWriter:
         )
         self._mcap.start(library=f"avil {software_version()}")
         self._channel_ids = {
-            topic: self._mcap.register_channel(
-                topic=topic,
+            codec.topic: self._mcap.register_channel(
+                topic=codec.topic,
                 message_encoding=MessageEncoding.Protobuf,
-                schema_id=register_schema(self._mcap, message_class),
+                schema_id=register_schema(self._mcap, codec.message_class),
             )
-            for topic, message_class in recording_messages.MESSAGE_CLASS_BY_TOPIC.items()
+            for codec in codecs.CODECS
+            if codec.required or codec in self._frame_codecs
         }
         info = EpisodeInfo(
             operator=config.operator,
@@ -125,16 +135,16 @@ class EpisodeWriter:
         *,
         rgb: np.ndarray,
         joint_positions_rad: np.ndarray,
-        bowl_box: BoxPx | None,
-        spoon_tip: SpoonTipPose,
-        food_state: FoodState,
+        **ground_truth: BoxPx | SpoonTipPose | FoodState | None,
     ) -> int:
         """Write camera frame `frame_index` and its paired messages; return its log time (ns).
 
         `rgb` is HxWx3 uint8 at the camera's size; `joint_positions_rad` follows
-        `contract.JOINT_NAMES`; `bowl_box` is None when the bowl is not in view.
+        `contract.JOINT_NAMES`. `ground_truth` holds one keyword for each of the recording's
+        `ground_truth_topics`, and no other: `bowl_box` (a BoxPx, or None when the bowl is not
+        in view), `spoon_tip` (a SpoonTipPose), `food_state` (a FoodState).
         Indices must increase strictly; a skipped index is written, but it breaks the exact
-        cadence that `recording_verify` checks.
+        cadence that `collector.recording.verify` checks.
         """
         if self._closed:
             raise ValueError(f"{self.partial_path}: the writer is closed")
@@ -151,36 +161,30 @@ class EpisodeWriter:
                 f"expected a {camera.height_px}x{camera.width_px}x3 uint8 image, "
                 f"got {rgb.shape} {rgb.dtype}"
             )
+        self._check_ground_truth_names(ground_truth.keys())
+        values = {
+            codecs.CAMERA_IMAGE.name: recording_messages.encode_jpeg(rgb, self.config.jpeg_quality),
+            codecs.JOINT_STATES.name: np.asarray(joint_positions_rad, dtype=np.float64),
+            **ground_truth,
+        }
         log_time_ns = contract.frame_log_time_ns(
             self.config.log_time_start_ns, frame_index, self.config.camera_hz
         )
-        messages = {
-            contract.TOPIC_CAMERA_IMAGE: recording_messages.image_message(
-                recording_messages.encode_jpeg(rgb, self.config.jpeg_quality), log_time_ns
-            ),
-            contract.TOPIC_JOINT_STATES: recording_messages.joints_message(
-                joint_positions_rad, log_time_ns
-            ),
-            contract.TOPIC_BOWL_BOX: recording_messages.bowl_box_message(bowl_box, log_time_ns),
-            contract.TOPIC_SPOON_TIP: recording_messages.spoon_tip_message(spoon_tip, log_time_ns),
-            contract.TOPIC_FOOD_STATE: recording_messages.food_state_message(food_state),
-        }
+        serialized = [
+            (codec.topic, _serialized(codec, values[codec.name], log_time_ns))
+            for codec in self._frame_codecs
+        ]
         if (
             self._last_calibration_ns is None
             or log_time_ns - self._last_calibration_ns >= self._calibration_period_ns
         ):
-            messages[contract.TOPIC_CAMERA_CALIBRATION] = recording_messages.calibration_message(
-                camera, log_time_ns
-            )
+            calibration = codecs.CAMERA_CALIBRATION
+            serialized.append((calibration.topic, calibration.serialize(camera, log_time_ns)))
             self._last_calibration_ns = log_time_ns
-        serialized = [
-            (self._channel_ids[topic], message.SerializeToString())
-            for topic, message in messages.items()
-        ]
         with atomic_against_stop_signals():
-            for channel_id, data in serialized:
+            for topic, data in serialized:
                 self._mcap.add_message(
-                    channel_id=channel_id,
+                    channel_id=self._channel_ids[topic],
                     log_time=log_time_ns,
                     publish_time=log_time_ns,
                     data=data,
@@ -195,6 +199,22 @@ class EpisodeWriter:
             else:
                 self._file.flush()
         return log_time_ns
+
+    def _check_ground_truth_names(self, names: Iterable[str]) -> None:
+        given = set(names)
+        undeclared = sorted(given - self._ground_truth_names)
+        if undeclared:
+            declared = ", ".join(sorted(self._ground_truth_names)) or "none"
+            raise ValueError(
+                f"{self.partial_path}: write_frame got {', '.join(undeclared)}, which the "
+                f"recording does not declare (its ground truth: {declared})"
+            )
+        missing = sorted(self._ground_truth_names - given)
+        if missing:
+            raise ValueError(
+                f"{self.partial_path}: write_frame lacks {', '.join(missing)}, which the "
+                "recording declares (EpisodeWriterConfig.ground_truth_topics)"
+            )
 
     def close(self, outcome: Outcome | None = None) -> Path:
         """Finish the file and rename it to `<name>.mcap`; return that path.
@@ -232,3 +252,25 @@ class EpisodeWriter:
         self._finish(
             contract.END_STATUS_COMPLETED if exc is None else contract.END_STATUS_INTERRUPTED, None
         )
+
+
+def _declared_frame_codecs(ground_truth_topics: tuple[str, ...]) -> tuple[codecs.TopicCodec, ...]:
+    """The paired topics of a recording that declares `ground_truth_topics`."""
+    unknown = [topic for topic in ground_truth_topics if topic not in codecs.GROUND_TRUTH_TOPICS]
+    if unknown:
+        raise ValueError(
+            f"ground_truth_topics: {', '.join(unknown)} not among "
+            f"{', '.join(codecs.GROUND_TRUTH_TOPICS)}"
+        )
+    if len(set(ground_truth_topics)) != len(ground_truth_topics):
+        raise ValueError(f"ground_truth_topics: {ground_truth_topics} names a topic twice")
+    return codecs.frame_codecs(ground_truth_topics)
+
+
+def _serialized(codec: codecs.TopicCodec, value: Any, log_time_ns: int) -> bytes:
+    if not isinstance(value, codec.value_types):
+        expected = " or ".join(
+            "None" if kind is type(None) else kind.__name__ for kind in codec.value_types
+        )
+        raise TypeError(f"write_frame: {codec.name} must be {expected}, got {type(value).__name__}")
+    return codec.serialize(value, log_time_ns)

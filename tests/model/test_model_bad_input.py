@@ -19,7 +19,7 @@ from avil_model.errors import CheckpointError, TrainingInputError
 from avil_model.network.predictor import load_predictor
 from avil_model.training import cli
 from avil_model.training.train import train
-from collector.recording import messages as recording_messages
+from collector.recording import codecs
 from tests.model_helpers import TINY_NETWORK, tiny_config, write_labeled_recordings
 
 TINY_OPTIONS = ["--resolution", "32x24", "--widths", "8,8,8,8", "--device", "cpu", "--epochs", "1"]
@@ -87,7 +87,9 @@ def test_recordings_of_another_robot_are_refused(
         ]
         return JointStates(joints=joints)
 
-    monkeypatch.setattr(recording_messages, "joints_message", other_robot)
+    joints = dataclasses.replace(codecs.JOINT_STATES, encode=other_robot)
+    table = tuple(joints if c is codecs.JOINT_STATES else c for c in codecs.FRAME_CODECS)
+    monkeypatch.setattr(codecs, "FRAME_CODECS", table)
     recordings = tmp_path / "recordings"
     write_labeled_recordings(recordings, episodes=2, frames=4, label=False)
     monkeypatch.undo()

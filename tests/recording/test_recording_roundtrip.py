@@ -10,7 +10,7 @@ import pytest
 from mcap.reader import make_reader
 from mcap_protobuf.decoder import DecoderFactory
 
-from collector.recording import contract
+from collector.recording import codecs, contract
 from collector.recording import reader as recording_reader
 from collector.recording.reader import open_recording
 from collector.recording.types import Outcome, SpoonTipPose, quaternion_xyzw
@@ -105,7 +105,7 @@ def test_the_official_reader_decodes_every_message(recording_path):
     assert set(by_topic) == set(contract.SCHEMA_BY_TOPIC)
     frame_times = [log_time for log_time, _ in by_topic[contract.TOPIC_CAMERA_IMAGE]]
     assert np.diff(frame_times).min() == 33_333_333 and np.diff(frame_times).max() == 33_333_334
-    for topic in contract.PAIRED_TOPICS:
+    for topic in (codec.topic for codec in codecs.FRAME_CODECS):
         assert [log_time for log_time, _ in by_topic[topic]] == frame_times, topic
     image = by_topic[contract.TOPIC_CAMERA_IMAGE][0][1]
     assert image.format == "jpeg" and image.frame_id == contract.CAMERA_FRAME_ID
