@@ -8,6 +8,7 @@ from collections.abc import Iterable, Sequence
 from dataclasses import replace
 from pathlib import Path
 
+from collector.recording import contract
 from collector.recording.reader import Recording, open_recording
 from collector.recording.types import BoxPx
 from labeler.annotation import DEFAULT_CLASS, BoxSource, FrameAnnotation, LabeledBox
@@ -18,7 +19,8 @@ from labeler.store import AnnotationStore, default_db_path
 def preannotate_from_ground_truth(recordings_folder: Path, recording_path: Path) -> int:
     """Give every never-saved frame the recording's ground-truth bowl box (class `bowl`,
     source `pre`; no box where the bowl was out of view). Frames saved before, by hand or
-    by an earlier run, are left alone. Returns the number of frames pre-annotated."""
+    by an earlier run, are left alone, and so is every frame of a recording without the
+    bowl-box topic. Returns the number of frames pre-annotated."""
     name = recording_id(recordings_folder, recording_path)
     with open_recording(recording_path) as recording:
         truth = ground_truth_boxes(recording)
@@ -40,7 +42,10 @@ def verify_frames(
 
 
 def ground_truth_boxes(recording: Recording) -> list[BoxPx | None]:
-    """The recorded bowl box of every frame (None where the bowl was out of view)."""
+    """The recorded bowl box of every frame (None where the bowl was out of view); no frames
+    when the recording has no bowl-box topic (a real camera records none)."""
+    if contract.TOPIC_BOWL_BOX not in recording.ground_truth_topics:
+        return []
     return [recording.bowl_box(index) for index in range(len(recording))]
 
 

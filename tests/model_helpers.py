@@ -2,7 +2,9 @@
 on a noisy table with a distractor, and joint trajectories that head for the bowl.
 
 Labels are made the way a person's pipeline makes them: the labeler pre-annotates every
-frame from the recording's ground-truth bowl box, and the frames are verified.
+frame from the recording's ground-truth bowl box, and the frames are verified. Recordings
+without ground truth (a real camera and arm) get their boxes saved through the labeler's
+store, as a person draws them.
 """
 
 from __future__ import annotations
@@ -12,10 +14,14 @@ from pathlib import Path
 import numpy as np
 
 from avil_model.config import NetworkConfig, TrainConfig
+from collector.recording.codecs import GROUND_TRUTH_TOPICS
 from collector.recording.types import BoxPx, FoodState, SpoonTipPose
 from collector.recording.writer import EpisodeWriter
 from collector.sim.scene_config import SceneConfig
+from labeler.annotation import DEFAULT_CLASS, BoxSource, LabeledBox
 from labeler.preannotate import preannotate_from_ground_truth, verify_frames
+from labeler.recording_paths import recording_id
+from labeler.store import AnnotationStore, default_db_path
 from tests.recording_helpers import camera, writer_config
 
 WIDTH_PX, HEIGHT_PX = 64, 48  # camera frames
@@ -72,8 +78,10 @@ def write_labeled_recordings(
     scene: SceneConfig | None = None,
     label: bool = True,
     first_episode: int = 0,
+    ground_truth: bool = True,
 ) -> list[Path]:
-    """`episodes` recordings in `folder`, pre-annotated and verified through the labeler."""
+    """`episodes` recordings in `folder`, labeled and verified through the labeler; with
+    `ground_truth=False` they have no ground-truth topics and their boxes are hand-made."""
     folder.mkdir(parents=True, exist_ok=True)
     scene = scene or SceneConfig(bowl="TG", food="granular", position="P1")
     paths = []
@@ -84,23 +92,33 @@ def write_labeled_recordings(
             scene_config=scene.to_dict(),
             camera=camera(WIDTH_PX, HEIGHT_PX),
             log_time_start_ns=0,
+            ground_truth_topics=GROUND_TRUTH_TOPICS if ground_truth else (),
         )
+        truth = {"bowl_box": bowl_box(episode), "spoon_tip": TIP, "food_state": FOOD}
         with EpisodeWriter(config) as writer:
             for frame in range(frames):
                 writer.write_frame(
                     frame,
                     rgb=frame_rgb(episode, frame),
                     joint_positions_rad=joints_rad(episode, frame, frames),
-                    bowl_box=bowl_box(episode),
-                    spoon_tip=TIP,
-                    food_state=FOOD,
+                    **(truth if ground_truth else {}),
                 )
             path = writer.close()
-        if label:
+        if label and ground_truth:
             preannotate_from_ground_truth(folder, path)
             verify_frames(folder, path)
+        elif label:
+            save_hand_boxes(folder, path, bowl_box(episode), frames)
         paths.append(path)
     return paths
+
+
+def save_hand_boxes(folder: Path, path: Path, box: BoxPx, frames: int) -> None:
+    """`box` saved and verified on every frame, as a person saves it in the labeler."""
+    hand_box = LabeledBox(box, DEFAULT_CLASS, BoxSource.HAND)
+    with AnnotationStore(default_db_path(folder)) as store:
+        for frame in range(frames):
+            store.save(recording_id(folder, path), frame, [hand_box], verified=True, base_version=0)
 
 
 def tiny_config(recordings: Path, output: Path, **overrides: object) -> TrainConfig:
