@@ -36,3 +36,35 @@ print(sorted(name for name in ("mujoco", "torch", "mink", "viser") if name in sy
     )
     assert result.returncode == 0, result.stderr
     assert result.stdout.strip() == "[]"
+
+
+def test_every_module_imports_first() -> None:
+    """Each module of the project imports as the first one of the project loaded, so no
+    import cycle depends on which module a user (or a worker process) happens to load first.
+    Third-party packages stay loaded between modules; only the project's are dropped."""
+    script = """
+import importlib, pkgutil, sys
+roots = ("collector", "labeler", "avil_model", "web")
+names = []
+for root in roots:
+    package = importlib.import_module(root)
+    names.append(root)
+    names += [info.name for info in pkgutil.walk_packages(package.__path__, root + ".")]
+failures = []
+for name in names:
+    for loaded in [m for m in sys.modules if m.split(".")[0] in roots]:
+        del sys.modules[loaded]
+    try:
+        importlib.import_module(name)
+    except Exception as error:
+        failures.append(f"{name}: {type(error).__name__}: {error}")
+print(len(names))
+print("\\n".join(failures))
+"""
+    result = subprocess.run(
+        [sys.executable, "-c", script], cwd=ROOT, capture_output=True, text=True, timeout=300
+    )
+    assert result.returncode == 0, result.stderr
+    count, *failures = result.stdout.strip().split("\n")
+    assert int(count) > 100
+    assert not [line for line in failures if line], "\n".join(failures)

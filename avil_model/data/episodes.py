@@ -23,8 +23,8 @@ import torch
 
 from avil_model.config import ConditionFilter, NetworkConfig
 from avil_model.data.labels import FrameLabel, recording_labels
+from avil_model.data.training_camera import TrainingCamera
 from avil_model.errors import TrainingInputError
-from avil_model.training.training_camera import TrainingCamera
 from collector.recording import contract
 from collector.recording.reader import Recording, open_recording
 from collector.recording.types import RecordingError

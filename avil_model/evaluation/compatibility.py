@@ -10,9 +10,10 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from avil_model.checkpoint import read_model
+from avil_model.data.training_camera import TRAINING_CAMERA_KEY, FieldDifference, TrainingCamera
 from avil_model.errors import CheckpointError
 from avil_model.evaluation.rollout import RolloutConfig
-from avil_model.training.training_camera import FieldDifference, TrainingCamera, checkpoint_camera
 from collector.sim.camera import intrinsics_from_config
 from collector.sim.scene_config import SceneConfig
 
@@ -64,3 +65,15 @@ def _describe(differences: list[FieldDifference]) -> list[str]:
             f"scene camera has {scene}"
         )
     return clauses
+
+
+def checkpoint_camera(checkpoint_dir: Path) -> TrainingCamera:
+    """The training camera a checkpoint's sidecar records."""
+    _weights, sidecar = read_model(Path(checkpoint_dir))
+    try:
+        return TrainingCamera.from_dict(sidecar[TRAINING_CAMERA_KEY])
+    except (KeyError, TypeError, ValueError) as error:
+        raise CheckpointError(
+            f"{checkpoint_dir}: the checkpoint's {TRAINING_CAMERA_KEY} is missing or malformed "
+            f"({error!r}); retrain with avil-train"
+        ) from error

@@ -17,12 +17,12 @@ import cv2
 import numpy as np
 import torch
 
+from avil_model.checkpoint import read_model
 from avil_model.config import NetworkConfig
 from avil_model.data.samples import JointNormalization
+from avil_model.data.training_camera import TRAINING_CAMERA_KEY, TrainingCamera
 from avil_model.errors import CheckpointError
 from avil_model.network.avil_network import AvilNetwork, attention_centroid, images_to_input
-from avil_model.training.checkpoint import read_model
-from avil_model.training.training_camera import TRAINING_CAMERA_KEY, TrainingCamera
 from collector.recording.contract import JOINT_COUNT
 
 

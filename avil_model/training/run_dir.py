@@ -6,9 +6,9 @@ import json
 import os
 from pathlib import Path
 
+from avil_model.checkpoint import latest_checkpoint
 from avil_model.config import TrainConfig
 from avil_model.errors import TrainingInputError
-from avil_model.training.checkpoint import latest_checkpoint
 
 CONFIG_JSON = "config.json"
 # The rest must match the run's config; a lower learning rate continues a diverged run.

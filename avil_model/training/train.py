@@ -3,7 +3,7 @@
     from avil_model.training.train import train
     result = train(TrainConfig(recordings=Path("recordings"), output=Path("runs/tg")))
 
-The run folder gets config.json, the checkpoint (see `avil_model.training.checkpoint`), metrics.csv,
+The run folder gets config.json, the checkpoint (see `avil_model.checkpoint`), metrics.csv,
 loss_curves.png, attention_overlays.png and attention_quality.json. With `resume`, a killed
 run continues from its last checkpoint and, on CPU, reproduces the losses of an
 uninterrupted run. With `stage1_from`, f1 comes from another run's checkpoint (trained on
@@ -20,18 +20,19 @@ from typing import Any
 import torch
 from torch.nn.parallel import DistributedDataParallel
 
-from avil_model.config import TrainConfig
-from avil_model.data.episodes import Episode, LabelSource, labeler_source, load_episodes
-from avil_model.data.samples import JointNormalization, SplitSamples, build_split, split_episodes
-from avil_model.errors import TrainingDiverged, TrainingInputError
-from avil_model.network.avil_network import AvilNetwork
-from avil_model.training import run_files
-from avil_model.training.checkpoint import (
+from avil_model.checkpoint import (
     CHECKPOINTS_DIR,
     read_model,
     read_train_state,
     write_checkpoint,
 )
+from avil_model.config import TrainConfig
+from avil_model.data.episodes import Episode, LabelSource, labeler_source, load_episodes
+from avil_model.data.samples import JointNormalization, SplitSamples, build_split, split_episodes
+from avil_model.data.training_camera import TRAINING_CAMERA_KEY
+from avil_model.errors import TrainingDiverged, TrainingInputError
+from avil_model.network.avil_network import AvilNetwork
+from avil_model.training import run_files
 from avil_model.training.distributed import Processes, start_processes, stop_processes
 from avil_model.training.loop import EpochTally, NonFiniteLoss, Stage, run_stage
 from avil_model.training.quality import AttentionQuality
@@ -45,7 +46,6 @@ from avil_model.training.train_state import (
     rng_tensors,
 )
 from avil_model.training.trained_conditions import TRAINED_CONDITIONS_KEY, conditions_of
-from avil_model.training.training_camera import TRAINING_CAMERA_KEY
 from collector.recording import contract
 
 QUALITY_JSON = "attention_quality.json"

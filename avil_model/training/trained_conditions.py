@@ -5,8 +5,8 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any
 
+from avil_model.checkpoint import read_model
 from avil_model.errors import CheckpointError
-from avil_model.training.checkpoint import read_model
 from collector.recording import contract
 
 TRAINED_CONDITIONS_KEY = "training_conditions"

@@ -11,13 +11,13 @@ from pathlib import Path
 
 import pytest
 
+from avil_model.data.training_camera import TRAINING_CAMERA_KEY, TrainingCamera
 from avil_model.errors import CheckpointError
 from avil_model.evaluation.cli import main
 from avil_model.evaluation.compatibility import evaluated_camera, require_matching_camera
 from avil_model.evaluation.rollout import RolloutConfig
 from avil_model.evaluation.runner import RESULTS_FILE
 from avil_model.training.train import train
-from avil_model.training.training_camera import TRAINING_CAMERA_KEY, TrainingCamera
 from collector.sim.scene_config import SceneConfig
 from tests.model_helpers import tiny_config, write_labeled_recordings
 

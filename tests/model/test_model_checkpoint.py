@@ -9,8 +9,8 @@ from pathlib import Path
 import pytest
 import torch
 
-from avil_model.training import checkpoint
-from avil_model.training.checkpoint import (
+from avil_model import checkpoint
+from avil_model.checkpoint import (
     latest_checkpoint,
     read_model,
     read_train_state,

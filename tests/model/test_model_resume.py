@@ -15,9 +15,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from avil_model.checkpoint import latest_checkpoint, read_model
 from avil_model.errors import CheckpointError, TrainingDiverged
 from avil_model.network.predictor import load_predictor
-from avil_model.training.checkpoint import latest_checkpoint, read_model
 from avil_model.training.train import train
 from tests.model_helpers import tiny_config, write_labeled_recordings
 

@@ -13,9 +13,9 @@ import pytest
 import torch
 from safetensors.torch import load_file
 
+from avil_model.checkpoint import FORMAT_VERSION, read_model
 from avil_model.network.predictor import load_predictor
 from avil_model.training import cli
-from avil_model.training.checkpoint import FORMAT_VERSION, read_model
 from collector.recording.reader import open_recording
 from tests.model_helpers import write_labeled_recordings
 

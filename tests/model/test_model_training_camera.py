@@ -11,19 +11,15 @@ from pathlib import Path
 
 import pytest
 
+from avil_model.checkpoint import FORMAT_VERSION
 from avil_model.config import ConditionFilter
 from avil_model.data.episodes import labeler_source, load_episodes
+from avil_model.data.training_camera import TRAINING_CAMERA_KEY, FieldDifference, TrainingCamera
 from avil_model.errors import CheckpointError
+from avil_model.evaluation.compatibility import checkpoint_camera
 from avil_model.network.predictor import load_predictor
 from avil_model.training import cli
-from avil_model.training.checkpoint import FORMAT_VERSION
 from avil_model.training.train import train
-from avil_model.training.training_camera import (
-    TRAINING_CAMERA_KEY,
-    FieldDifference,
-    TrainingCamera,
-    checkpoint_camera,
-)
 from collector.sim.scene_config import SceneConfig
 from tests.model_helpers import (
     HEIGHT_PX,

@@ -213,7 +213,9 @@ def test_training_runs_on_it_with_labels_from_the_labeler(tmp_path: Path) -> Non
     with open_recording(recordings / "ep000.mcap") as recording:
         assert recording.ground_truth_topics == ()
 
-    episodes = load_episodes(recordings, TINY_NETWORK, ConditionFilter(), labeler_source(True))
+    episodes = load_episodes(
+        recordings, TINY_NETWORK, ConditionFilter(), labeler_source(True)
+    ).episodes
     assert [sorted(episode.masks) for episode in episodes] == [list(range(12))] * 4
     box_px = bowl_box(0)
     expected_norm = [box_px.x_min / 64, box_px.y_min / 48, box_px.x_max / 64, box_px.y_max / 48]

@@ -13,11 +13,8 @@ from __future__ import annotations
 import dataclasses
 import math
 from dataclasses import dataclass
-from pathlib import Path
 from typing import Any
 
-from avil_model.errors import CheckpointError
-from avil_model.training.checkpoint import read_model
 from collector.recording.reader import Recording
 from collector.recording.types import CameraIntrinsics
 
@@ -84,15 +81,3 @@ class TrainingCamera:
             for name, ours, theirs, tolerance in compared
             if not math.isclose(ours, theirs, rel_tol=0.0, abs_tol=tolerance)
         ]
-
-
-def checkpoint_camera(checkpoint_dir: Path) -> TrainingCamera:
-    """The training camera a checkpoint's sidecar records."""
-    _weights, sidecar = read_model(Path(checkpoint_dir))
-    try:
-        return TrainingCamera.from_dict(sidecar[TRAINING_CAMERA_KEY])
-    except (KeyError, TypeError, ValueError) as error:
-        raise CheckpointError(
-            f"{checkpoint_dir}: the checkpoint's {TRAINING_CAMERA_KEY} is missing or malformed "
-            f"({error!r}); retrain with avil-train"
-        ) from error
