@@ -1,15 +1,14 @@
 """Configs of the AVIL network and of a training run, as dataclasses with units in comments.
 
 Defaults follow the paper (k=4, m=2, 64-d embeddings, Adam 1e-4, batch 8, cosine schedule,
-200 epochs per stage) except where the paper leaves a choice open, picked by measurement on
-the 2-core CPU (`bench/bench_train_resolution.py`, `bench/bench_train_schedule.py`):
+200 epochs per stage) except where the paper leaves a choice open:
 
-- 96x72 training images keep the camera's 4:3 aspect. Stage-1 samples/s relative to 96x72
-  were 1.8x at 64x48, 0.78x at 96x96 and 0.52x at 128x96; at 96x72 the paper's schedule
-  (200 + 200 epochs on 1,304 frames) projects under 20 minutes on an idle machine, at
-  128x96 stage 1 alone takes about that long.
-- f1 widths 16-16-16-16: 16-32-32-32 is 2.4x slower, an 8-wide first layer no faster
-  beyond noise (AVX-512 blocks are 16 floats).
+- 96x72 training images keep the camera's 4:3 aspect and keep the paper's schedule (200 +
+  200 epochs on 1,304 frames) under 20 minutes on 2 CPU cores; f1 keeps the full resolution
+  through its four layers, so its cost grows with the pixel count
+  (`bench/bench_train_resolution.py`, `bench/bench_train_schedule.py`).
+- f1 widths 16-16-16-16: wider layers cost time in proportion, and an 8-wide first layer is
+  no faster (AVX-512 blocks are 16 floats).
 """
 
 from __future__ import annotations
@@ -31,11 +30,9 @@ class NetworkConfig:
     conv_widths: tuple[int, int, int, int] = (16, 16, 16, 16)  # f1's four 3x3 convolutions
     attention_kernel_px: int = 7  # the conv after max+avg pooling (CBAM's size)
     # Map values within this of the max, and joined to it, count as argmax; their mean is
-    # the centroid. At 0.01 the set was a few pixels beside the bowl's centre: 0.045 from
-    # it on the glass bowl, 0.042-0.062 on the plastic ones (normalized image
-    # coordinates); at 0.3 (the map peaks near 0.8) it is the predicted bowl: 0.005 on
-    # glass, 0.015-0.060 on plastic (bench/bench_attention_centroid.py, the pipeline's
-    # checkpoint before stage 1's augmentation; with it 0.006 and 0.007-0.027).
+    # the centroid. A tight tolerance leaves a few pixels beside the bowl's centre; at 0.3
+    # (the map peaks near 0.8 on the bowl) the set is the predicted bowl
+    # (bench/bench_attention_centroid.py measures the centroid's error per tolerance).
     argmax_tolerance: float = 0.3
     history_steps: int = 4  # k: joint vectors in the state
     future_steps: int = 2  # m: joint vectors predicted

@@ -4,7 +4,7 @@
     .venv/bin/python bench/bench_train_inference.py [--resolution 96x72] [--widths 16,16,16,16]
         [--steps 500]
 
-Times `Policy.predict` (resize, f1, centroid, f2-f4, denormalization) with 1 and 2 torch
+Times `AvilPredictor.predict` (resize, f1, centroid, f2-f4, denormalization) with 1 and 2 torch
 threads on a 320x240 frame; weights do not change the speed, so the network is untrained.
 """
 

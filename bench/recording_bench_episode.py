@@ -2,7 +2,7 @@
 
 Frames are a smooth colour ramp plus Gaussian noise, the noise chosen so that JPEG at
 quality 90 comes out at the sizes of rendered scene frames (about 16 KiB at 320x240 and
-42 KiB at 640x480, FIELD_NOTES.md): JPEG time and file size depend mostly on that.
+42 KiB at 640x480): JPEG time and file size depend mostly on that.
 """
 
 from __future__ import annotations

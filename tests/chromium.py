@@ -1,6 +1,6 @@
 """Headless Debian Chromium driven by Playwright, for the browser tests and benchmarks.
 
-Playwright's own browser download fails offline (field notes), so it drives the Debian
+Playwright's own browser download fails offline, so it drives the Debian
 `chromium` package with flags that keep it off the network and let SwiftShader run WebGL.
 A missing browser is an error, never a skip: `./dev test` installs it.
 """

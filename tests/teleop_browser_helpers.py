@@ -38,7 +38,7 @@ def open_teleop_page(page: Page, server: TeleopServer) -> None:
 
 @contextmanager
 def chromium_page(viewport: dict[str, int]) -> Iterator[Page]:
-    """A page of a fresh headless chromium profile (field notes: flags for SwiftShader)."""
+    """A page of a fresh headless chromium profile (`tests.chromium`: flags for SwiftShader)."""
     with (
         tempfile.TemporaryDirectory() as profile,
         chromium_context(Path(profile), viewport) as context,

@@ -1,14 +1,13 @@
 """Stage 1's bowl augmentation: the bowl in some images painted a random colour, bar its opening.
 
-Every demonstration shows the glass bowl, through whose near wall the food shows. On the
-opaque plastic bowls, f1 trained on those frames lit the rim and the inside of the far
-wall, not the solid near wall nor the food: its centroid sat 1-3.7 px (at 96x72) above
-the centres of the 12 cm and 18 cm bowls, up to 5 cm towards the robot on the table, and
-the policy's scoop ran into their near-robot wall and stayed there. So in half the images the
-ellipse inscribed in the mask's box is blended towards a random colour, shaded by the
-image's own brightness so the texture stays, except for a random middle ellipse (none to
-0.7 of its size) left as it was: a bowl of any colour and opacity, its food showing
-through the opening. The rest of the image and the mask are unchanged.
+Every demonstration shows the glass bowl, through whose near wall the food shows. On an
+opaque plastic bowl, an f1 trained on those frames alone lights the rim and the inside of
+the far wall, not the solid near wall nor the food, so its centroid sits above the bowl's
+centre (towards the robot on the table) and the scoop runs into the near wall. So in half
+the images the ellipse inscribed in the mask's box is blended towards a random colour,
+shaded by the image's own brightness so the texture stays, except for a random middle
+ellipse (none to 0.7 of its size) left as it was: a bowl of any colour and opacity, its
+food showing through the opening. The rest of the image and the mask are unchanged.
 """
 
 from __future__ import annotations

@@ -2,13 +2,11 @@
 
 f1 is four 3x3 convolutions without downsampling, so each map value sees a 9x9 px patch
 plus the 7x7 attention kernel: it tells the bowl from the table by local colour and
-texture. Trained only on frames of brown (granular) food, it placed the centroid 0.005
-(normalized image coordinates) from the glass bowl's centre with that food but 0.067 with
-blue liquid and up to 0.197 with red semi-solid food in a plastic bowl. Permuting the RGB
-channels per image turns the brown food into blue and red foods (and every bowl into other
-colours) while the pile's texture and the bowl's shape stay; random per-channel gains and a
-brightness offset cover the tints in between. The masks are unchanged: colour moves no
-pixel.
+texture. Trained only on frames of brown (granular) food, it misplaces the centroid on blue
+liquid and red semi-solid food. Permuting the RGB channels per image turns the brown food
+into blue and red foods (and every bowl into other colours) while the pile's texture and
+the bowl's shape stay; random per-channel gains and a brightness offset cover the tints in
+between. The masks are unchanged: colour moves no pixel.
 """
 
 from __future__ import annotations

@@ -2,25 +2,20 @@
 standstill, their targets kept.
 
 The head reads the last k joint vectors, so it sees the joints' recent motion, and in the
-demonstrations the next frame's motion is almost the last one's: the head learned to
-continue whatever motion the history shows (the copycat problem of behavioural cloning
-with observation histories, Wen et al. 2020). When the cup met more resistance than in
-the demonstrations (the wall of a smaller bowl, a thicker food) the arm slowed, the head
-continued the slower motion, and at a standstill it predicted a standstill: in the
-pipeline's evaluation 39 of 180 AVIL trials sat in the bowl, most with food in the spoon,
-until the 20 s timeout.
+demonstrations the next frame's motion is almost the last one's: a head trained on them
+learns to continue whatever motion the history shows (the copycat problem of behavioural
+cloning with observation histories, Wen et al. 2020). When the cup meets more resistance
+than in the demonstrations (the wall of a smaller bowl, a thicker food) the arm slows, the
+head continues the slower motion, and at a standstill it predicts a standstill: the spoon
+sits in the bowl until the rollout's timeout.
 
 Here a share of the samples get their history contracted towards its present joint vector
 by a random factor in [0, 1) (0: standing still at the present, 1 would be the
 demonstration's own motion); their targets are the demonstration's. The present is kept,
 so where the cup is stays exact; what the head learns is to go on with the scoop from
-where it stands, however slowly it got there. Measured: stage 2 retrained so on that run's
-f1, 8 of 60 trials on the plastic bowls (granular and liquid at P1 and P3) sat until the
-timeout instead of 19, at the same mean success; the next full pipeline (the same f1) had
-40 of 180: TG, PM and PS at P3 went on with the scoop, but PS at P1 and PL at P3 now stalled
-or wandered. It cures the stall where the demonstrations move, not where they stand still (the
-expert's waypoints then brought the cup to rest between descent and drag; since
-`collector.expert.scoop` overlaps its segments they no longer do, and 8 of 180 trials stall).
+where it stands, however slowly it got there. It helps where the demonstrations move, not
+where they stand still themselves (hence `collector.expert.scoop` never rests between
+waypoints).
 """
 
 from __future__ import annotations

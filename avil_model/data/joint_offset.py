@@ -1,13 +1,10 @@
 """Stage 2's cure for compounding error: each sample's joint history shifted at random, its
 targets leading back to the demonstration.
 
-Trained on the demonstrations' own states only, the head's one-step predictions were good
-(within 4 mm of the recorded cup heights on a held-out episode) but running on its own
-output it put the cup 1-3 cm beside the bowl's centre, about the same place wherever the
-bowl stood: from the second frame on the joints alone tell the demonstrations apart (all
-start from one pose), so the head had little use for the centroid. Driven without
-physics from the start pose with the exact box centre (TG at P1, seeds 1-8), its cup
-followed the bowl's sideways placement with slope 0.19 and sat 2.2 cm from its centre.
+Trained on the demonstrations' own states only, the head predicts one step well but,
+running on its own output, drifts to about the same place wherever the bowl stands: from
+the second frame on the joints alone tell the demonstrations apart (all start from one
+pose), so the head has little use for the centroid.
 
 Here every sample's k joint vectors get one random offset (std `joint_noise_rad` per
 joint; the motion within the history is kept), and its m targets the same offset decaying

@@ -1,10 +1,10 @@
 """Stage 1's scale augmentation: each image and its mask zoomed about the bowl by one factor.
 
-All demonstrations show one bowl, so f1 learned the glass bowl at one apparent size (about
-10 px across at 96x72). On the 18 cm plastic bowl, 1.2 times as wide, its map lit the far
-rim instead of the bowl and the centroid sat on the rim. Zooming each training image about
-its mask's centre by a random factor shows f1 bowls from the 12 cm one's size to beyond the
-18 cm one's.
+All demonstrations show one bowl, so without this f1 learns the glass bowl at one apparent
+size (about 10 px across at 96x72), and on the 18 cm plastic bowl, 1.2 times as wide, its
+map lights the far rim instead of the bowl. Zooming each training image about its mask's
+centre by a random factor shows f1 bowls from the 12 cm one's size to beyond the 18 cm
+one's.
 """
 
 from __future__ import annotations

@@ -10,16 +10,15 @@ differentiable, so stage 2 trains f2-f4 on centroids computed once.
 
 As in the paper the head takes the last k joint positions and returns the next m, but f4's
 output is parameterized around the present: it returns displacements p_t+i - p_t in units of
-the demonstrations' per-frame motion s, and the head adds them to p_t. At 30 Hz a frame
-moves a joint by 0.002-0.010 rad on average while the joints spread over 0.1-0.8 rad, so a
-head that returns absolute positions (as first built) erred by 0.007 rad per frame on
-held-out episodes: as much as the motion itself, and its rollouts stalled or drifted.
+the demonstrations' per-frame motion s, and the head adds them to p_t. A frame moves a
+joint by far less than the joints spread across the demonstrations, so absolute outputs
+would err by about a frame's motion, and a policy that errs by its own step stalls or
+drifts.
 
 f2's input is standardized by the mean and std of the training centroids, kept as buffers
-in the checkpoint. Raw, the centroid moves 0.01-0.02 within one position's placement
-jitter, a signal too small beside the joints for the head to learn to follow: driven
-without physics from the start pose (TG at P1, seeds 1-8) its cup followed the bowl's
-sideways placement with slope 0.19; standardized, 0.57 (and 1.28 with `JointOffset`).
+in the checkpoint. Raw, the centroid moves by a few hundredths within one position's
+placement jitter, too small a signal beside the joints for the head to learn to follow the
+bowl.
 """
 
 from __future__ import annotations
@@ -153,7 +152,7 @@ class AvilNetwork(nn.Module):
 
 
 def images_to_input(images_uint8: torch.Tensor, device: torch.device) -> torch.Tensor:
-    """uint8 (batch, 3, H, W) to float in [0, 1], channels_last (1.4-1.9x faster on CPU)."""
+    """uint8 (batch, 3, H, W) to float in [0, 1], channels_last (faster on CPU)."""
     return (
         images_uint8.to(device, non_blocking=True)
         .float()

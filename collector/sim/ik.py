@@ -17,7 +17,8 @@ from collector.sim.spoon import CUP_CENTER_SITE
 
 @dataclass(frozen=True)
 class IKConfig:
-    """Weights and limits of the differential IK (field notes: daqp, 0.1 ms per iteration)."""
+    """Weights and limits of the differential IK (mink with the daqp QP solver: a fraction of a
+    millisecond per iteration, so several fit in every 60 Hz tick)."""
 
     frame_site: str = CUP_CENTER_SITE  # the spoon site whose pose the target sets
     position_cost: float = 1.0  # per metre

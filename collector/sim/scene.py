@@ -146,8 +146,9 @@ def _in_camera_view(config: SceneConfig, margin_px: float = 12.0) -> Callable[[n
 
 
 def _set_physics_and_visuals(spec: mujoco.MjSpec, config: SceneConfig) -> None:
-    """CG solver settings measured to keep hundreds of food contacts real-time (field notes);
-    fast visuals for the recorded camera: no shadows, no MSAA, low-detail spheres."""
+    """The CG solver, which stays real-time with hundreds of food contacts where MuJoCo's
+    default Newton solver falls far behind; fast visuals for the recorded camera: no
+    shadows, no MSAA, low-detail spheres."""
     spec.option.timestep = config.timestep_s
     spec.option.solver = mujoco.mjtSolver.mjSOL_CG
     spec.option.iterations = 30

@@ -27,7 +27,8 @@ CUP_CENTER_SITE = "spoon_cup_center"
 
 @dataclass(frozen=True)
 class SpoonSpec:
-    """Spoon dimensions in metres; the defaults lifted food in the field-note trials."""
+    """Spoon dimensions in metres. The 60° bend is what lets the cup lie level in the bowl:
+    with a straight spoon or a shallower bend the flange or the wrist meets the rim first."""
 
     handle_length_m: float = 0.045
     handle_radius_m: float = 0.004
