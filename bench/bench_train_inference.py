@@ -18,8 +18,12 @@ import torch
 from train_bench_setup import add_network_arguments, network_from
 
 from avil_model.data.samples import JointNormalization
+from avil_model.data.training_camera import TrainingCamera
 from avil_model.network.avil_network import AvilNetwork
-from avil_model.network.predictor import Policy
+from avil_model.network.predictor import AvilPredictor
+from collector.recording.contract import DEFAULT_CAMERA_HZ, DEFAULT_CONTROL_HZ
+from collector.sim.camera import intrinsics_from_config
+from collector.sim.scene_config import CameraConfig
 
 
 def main() -> None:
@@ -30,7 +34,10 @@ def main() -> None:
     normalization = JointNormalization(np.zeros(6), np.ones(6), np.full(6, 0.01))
     network = AvilNetwork(network_from(arguments), torch.from_numpy(normalization.step_scale))
     network = network.to(memory_format=torch.channels_last)
-    policy = Policy(network, normalization, torch.device("cpu"))
+    camera = TrainingCamera(
+        DEFAULT_CAMERA_HZ, DEFAULT_CONTROL_HZ, intrinsics_from_config(CameraConfig())
+    )
+    policy = AvilPredictor(network, normalization, camera, torch.device("cpu"))
     rng = np.random.default_rng(0)
     rgb = rng.integers(0, 256, (240, 320, 3), dtype=np.uint8)
     history_rad = rng.normal(0, 1, (4, 6))
