@@ -125,18 +125,12 @@ class FeedingSim:
         return success_score(self.food_state(), self.scene.config.score)
 
     def spoon_or_arm_touches_bowl(self) -> bool:
-        """Whether any arm or spoon geom is in contact with the bowl now."""
-        model, data = self.model, self.data
-        bowl = self.scene.bowl_body_id
-        robot = collision.ROBOT
-        for contact in data.contact[: data.ncon]:
-            bodies = model.geom_bodyid[[contact.geom1, contact.geom2]]
-            groups = model.geom_contype[[contact.geom1, contact.geom2]]
-            if (bodies[0] == bowl and groups[1] == robot) or (
-                bodies[1] == bowl and groups[0] == robot
-            ):
-                return True
-        return False
+        """Whether any arm or spoon geom is in contact with the bowl now. Vectorized over the
+        contacts (hundreds with a heap of food): it is part of every tick's ground truth."""
+        geoms = self.data.contact.geom[: self.data.ncon]  # (ncon, 2) geom ids
+        on_bowl = self.model.geom_bodyid[geoms] == self.scene.bowl_body_id
+        other_is_robot = self.model.geom_contype[geoms[:, ::-1]] == collision.ROBOT
+        return bool(np.any(on_bowl & other_is_robot))
 
     def warning_counts(self) -> dict[str, int]:
         """MuJoCo warnings raised since the model was created, by name (non-zero only)."""
