@@ -1,7 +1,7 @@
 """Real-time factor per food: physics + IK + camera rendering at 30 Hz, default resolution.
 
 Each run is a full scripted scoop (approach, drag, lift, hold) in the TG and PL bowls at
-P1, rendering every camera frame on the camera worker thread as a recording would.
+P1, rendering every camera frame on the station's camera worker thread as a recording would.
 Real-time factor = simulated seconds / wall seconds; the target is >= 1.0 on 2 cores.
 Run on an otherwise idle machine: `python bench/bench_scene_realtime.py`.
 """
@@ -12,35 +12,34 @@ import time
 
 import collector  # noqa: F401  (picks the offscreen GL backend)
 from collector.expert.scoop import run_scoop
-from collector.sim.camera_worker import CameraWorker
 from collector.sim.conditions import FOODS
 from collector.sim.feeding_sim import FeedingSim
 from collector.sim.ik import SpoonIK
 from collector.sim.scene import build_scene
 from collector.sim.scene_config import SceneConfig
+from collector.sim.station import SimStation
 
 CAMERA_HZ = 30.0
 
 
 def realtime_factor(bowl: str, food: str, ik: SpoonIK) -> tuple[float, int]:
     scene = build_scene(SceneConfig(bowl=bowl, food=food, position="P1", seed=0))
-    sim = FeedingSim(scene)
     ticks_per_frame = round(scene.config.control_rate_hz / CAMERA_HZ)
     frames = 0
-    with CameraWorker(scene) as camera:
+    with SimStation(FeedingSim(scene), CAMERA_HZ) as station:
 
-        def on_tick(sim: FeedingSim) -> None:
+        def on_tick() -> None:
             nonlocal frames
-            if sim.ticks % ticks_per_frame == 0:
-                camera.submit(frames, sim.data)
+            if station.sim.ticks % ticks_per_frame == 0:
+                station.request_frame(frames)
                 frames += 1
-            camera.ready()
+            station.ready_frames()
 
         start_s = time.perf_counter()
-        run_scoop(sim, ik, on_tick=on_tick)
-        camera.drain()
+        run_scoop(station, scene, ik, on_tick=on_tick)
+        station.wait_for_frames()
         wall_s = time.perf_counter() - start_s
-    return sim.time_s / wall_s, scene.food_count
+        return station.time_s / wall_s, scene.food_count
 
 
 def main() -> None:

@@ -1,11 +1,12 @@
-"""`EpisodeRecorder`: record a running `FeedingSim` into one episode file.
+"""`EpisodeRecorder`: record a running `Station` into one episode file.
 
 Whoever drives the arm (the scripted expert, the browser teleop) calls `after_tick()` once
-the episode starts and after every `sim.step`. Every `ticks_per_frame`-th tick the recorder
-snapshots the state at that exact simulated time and hands it to the camera worker; frames
-are written in order as they come back, with the joints, spoon tip, food state and bowl box
-of that same instant. Frame k is therefore at exactly k / camera_hz seconds of simulation
-time, whatever the wall clock does.
+the episode starts and after every `station.step`. On every `ticks_per_frame`-th tick of the
+station's clock the recorder requests a camera frame of that instant; frames are written in
+order as the station hands them over, with the joints of that same instant and, where the
+station has ground truth, the spoon tip, food state and bowl box of it too. Frame k is
+therefore at exactly k / camera_hz seconds of the station's clock, whatever the wall clock
+does.
 """
 
 from __future__ import annotations
@@ -15,55 +16,41 @@ from pathlib import Path
 
 import numpy as np
 
-from collector.recording.contract import DEFAULT_CAMERA_HZ
-from collector.recording.types import Outcome, SpoonTipPose
+from collector.recording.types import Outcome
 from collector.recording.writer import EpisodeWriter, EpisodeWriterConfig
-from collector.sim.bowl_box import bowl_box_px
-from collector.sim.camera_worker import CameraWorker, RenderedFrame
-from collector.sim.feeding_sim import FeedingSim
-from collector.sim.food_state import food_state, success_score
+from collector.station import CameraFrame, Station, StationDescription
 
 
 @dataclass(frozen=True)
 class RecorderConfig:
-    """Where the episode goes and how it is sampled."""
+    """Where the episode goes and how it is encoded; the rates are the station's."""
 
     folder: Path  # the recordings folder
     name: str  # file name without suffix
     operator: str  # a person's name, or "expert:<name>"
-    camera_hz: float = DEFAULT_CAMERA_HZ  # must divide the control rate
     jpeg_quality: int = 90  # 0-100
 
 
 class EpisodeRecorder:
-    """Camera frames and joint states of one episode, written as the simulation runs."""
+    """Camera frames and joint states of one episode, written as the station runs."""
 
-    def __init__(self, sim: FeedingSim, config: RecorderConfig) -> None:
-        scene = sim.scene
-        ratio = scene.config.control_rate_hz / config.camera_hz
-        if abs(ratio - round(ratio)) > 1e-9 or round(ratio) < 1:
-            raise ValueError(
-                f"camera_hz {config.camera_hz} must divide control_rate_hz "
-                f"{scene.config.control_rate_hz}"
-            )
-        self.sim = sim
-        self.ticks_per_frame = round(ratio)
-        self._first_tick = sim.ticks
-        self._bowl_box = bowl_box_px(scene)
+    def __init__(self, station: Station, config: RecorderConfig) -> None:
+        self.station = station
+        self.ticks_per_frame = StationDescription.of(station).ticks_per_frame
+        self._start_s = station.time_s
         self._writer = EpisodeWriter(
             EpisodeWriterConfig(
                 folder=config.folder,
                 name=config.name,
                 operator=config.operator,
-                scene_config=scene.config.to_dict(),
-                camera=scene.intrinsics,
-                camera_hz=config.camera_hz,
-                control_hz=scene.config.control_rate_hz,
+                scene_config=station.conditions,
+                camera=station.camera,
+                camera_hz=station.camera_hz,
+                control_hz=station.control_hz,
                 jpeg_quality=config.jpeg_quality,
             )
         )
-        self._camera = CameraWorker(scene)
-        self._frames_submitted = 0
+        self._frames_requested = 0
         self.last_frame_rgb: np.ndarray | None = None  # the newest frame written, for display
 
     @property
@@ -71,8 +58,8 @@ class EpisodeRecorder:
         return self._writer.frame_count
 
     @property
-    def frames_submitted(self) -> int:
-        return self._frames_submitted
+    def frames_requested(self) -> int:
+        return self._frames_requested
 
     @property
     def path(self) -> Path:
@@ -80,37 +67,44 @@ class EpisodeRecorder:
         return self._writer.partial_path
 
     def after_tick(self) -> None:
-        """Capture a frame if this tick falls on the camera's grid; write finished frames."""
-        elapsed_ticks = self.sim.ticks - self._first_tick
+        """Request a frame if this tick falls on the camera's grid; write finished frames."""
+        station = self.station
+        elapsed_ticks = round((station.time_s - self._start_s) * station.control_hz)
         if elapsed_ticks % self.ticks_per_frame == 0:
-            self._camera.submit(elapsed_ticks // self.ticks_per_frame, self.sim.data)
-            self._frames_submitted += 1
-        self._write(self._camera.ready())
+            station.request_frame(elapsed_ticks // self.ticks_per_frame)
+            self._frames_requested += 1
+        self._write(station.ready_frames())
 
     def finish(self, outcome: Outcome | None = None) -> Path:
-        """Write every pending frame and close the file; `outcome` defaults to the score of
-        the food state now."""
-        self._write(self._camera.drain())
-        self._camera.close()
+        """Write every pending frame and close the file; `outcome` defaults to the success
+        score of the station's ground truth now (unscored where it has none)."""
+        self._write(self.station.wait_for_frames())
         if outcome is None:
-            outcome = Outcome(success_score(self.sim.food_state(), self.sim.scene.config.score))
+            truth = self.station.ground_truth()
+            outcome = None if truth is None else Outcome(truth.success_score)
         return self._writer.close(outcome)
 
     def discard(self) -> None:
-        """Stop recording and delete the episode's file."""
-        self._camera.close()
+        """Stop recording and delete the episode's file (frames still pending are dropped)."""
+        self.station.wait_for_frames()
         self._writer.close(None).unlink(missing_ok=True)
 
-    def _write(self, frames: list[RenderedFrame]) -> None:
-        scene = self.sim.scene
+    def _write(self, frames: list[CameraFrame]) -> None:
         for frame in frames:
-            food_xyz = frame.qpos[scene.food_qpos_adr[:, None] + range(3)].reshape(-1, 3)
+            truth = frame.ground_truth
+            known = (
+                {}
+                if truth is None
+                else {
+                    "bowl_box": truth.bowl_box,
+                    "spoon_tip": truth.spoon_tip,
+                    "food_state": truth.food_state,
+                }
+            )
             self._writer.write_frame(
                 frame.frame_index,
                 rgb=frame.rgb,
-                joint_positions_rad=frame.qpos[scene.joint_qpos_adr],
-                bowl_box=self._bowl_box,
-                spoon_tip=SpoonTipPose.from_rotation(frame.tip_pos_m, frame.tip_rot),
-                food_state=food_state(scene, food_xyz, frame.cup_pos_m, frame.cup_rot),
+                joint_positions_rad=frame.joint_positions_rad,
+                **known,
             )
             self.last_frame_rgb = frame.rgb

@@ -24,9 +24,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from collector.sim.bowl import floor_thickness_m, inner_radius_m, rim_height_m
-from collector.sim.feeding_sim import FeedingSim
 from collector.sim.ik import SpoonIK
 from collector.sim.scene import Scene
+from collector.station import Station
 
 
 @dataclass(frozen=True)
@@ -193,28 +193,30 @@ _TREMOR_FADE_IN_S = 0.5
 
 
 def run_scoop(
-    sim: FeedingSim,
+    station: Station,
+    scene: Scene,
     ik: SpoonIK,
     params: ScoopParams | None = None,
-    on_tick: Callable[[FeedingSim], None] | None = None,
+    on_tick: Callable[[], None] | None = None,
 ) -> None:
-    """Drive `sim` from its current pose through the scripted scoop and the hold."""
+    """Drive `station` from its current pose through the scripted scoop and the hold, planned
+    on `scene` (the bowl's true pose and the spoon's shape; the station's own scene in
+    simulation), with `ik` for the station's arm. `on_tick` runs after every control tick."""
     params = params or ScoopParams()
-    scene = sim.scene
     waypoints = scoop_waypoints(scene, params)
-    start_pos, _ = ik.site_pose(sim.joint_targets_rad)
+    start_pos, _ = ik.site_pose(station.joint_targets_rad)
     start = Waypoint(0.0, start_pos, params.entry_pitch_rad)
     d = drag_direction(scene, params)
     tremor = HandTremor(params.tremor_amplitude_m, params.tremor_seed)
     pushes = np.random.default_rng([params.tremor_seed, 1])
-    q_target = sim.joint_targets_rad
-    dt_s = sim.control_period_s
+    q_target = station.joint_targets_rad
+    dt_s = 1.0 / station.control_hz
     for tick in range(int(np.ceil(waypoints[-1].time_s / dt_s))):
         time_s = (tick + 1) * dt_s
         pos, pitch = cup_pose_at(waypoints, start, time_s)
         pos = pos + tremor.offset_m(time_s)
         q_target = ik.solve(q_target, pos, cup_rotation(d, pitch), dt_s)
         push = pushes.normal(0.0, params.push_rad, 6) if params.push_rad > 0 else None
-        sim.step(q_target, push)
+        station.step(q_target, push)
         if on_tick is not None:
-            on_tick(sim)
+            on_tick()

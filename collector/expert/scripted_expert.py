@@ -26,6 +26,7 @@ from collector.sim.feeding_sim import FeedingSim
 from collector.sim.ik import SpoonIK
 from collector.sim.scene import build_scene
 from collector.sim.scene_config import SceneConfig
+from collector.sim.station import SimStation
 
 EXPERT_OPERATOR = "expert:scripted"
 
@@ -103,40 +104,38 @@ def record_expert_episode(
     config: ExpertConfig | None = None,
     ik: SpoonIK | None = None,
 ) -> ExpertEpisode:
-    """Build the scene, reset it, record a still start, the scoop and the hold into
-    `folder/name.mcap`, and finish with the automatic score. The episode's variation comes
-    from `scene_config.seed`. Pass `ik` to reuse one solver across episodes (same robot
-    MJCF). On any error the partial file is deleted."""
+    """Build the scene as a `SimStation`, record a still start, the scoop and the hold into
+    `folder/name.mcap`, and finish with the automatic score of the station's ground truth.
+    The episode's variation comes from `scene_config.seed`. Pass `ik` to reuse one solver
+    across episodes (same robot MJCF). On any error the partial file is deleted."""
     config = config or ExpertConfig()
     ik = ik or SpoonIK(scene_config.robot_mjcf)
     params = dataclasses.replace(
         sample_scoop_params(scene_config.seed, config.ranges, config.hold_s),
         push_rad=config.push_rad,
     )
-    sim = FeedingSim(build_scene(scene_config))
-    recorder = EpisodeRecorder(
-        sim,
-        RecorderConfig(
-            folder=folder, name=name, operator=config.operator, camera_hz=config.camera_hz
-        ),
-    )
-    try:
-        recorder.after_tick()
-        for _ in range(round(config.still_s / sim.control_period_s)):
-            sim.step(sim.joint_targets_rad)
+    scene = build_scene(scene_config)
+    with SimStation(FeedingSim(scene), config.camera_hz) as station:
+        recorder = EpisodeRecorder(
+            station, RecorderConfig(folder=folder, name=name, operator=config.operator)
+        )
+        try:
             recorder.after_tick()
-        run_scoop(sim, ik, params, on_tick=lambda _: recorder.after_tick())
-        state = sim.food_state()
-        outcome = Outcome(sim.success_score())
-        path = recorder.finish(outcome)
-    except BaseException:
-        recorder.discard()
-        raise
+            for _ in range(round(config.still_s * station.control_hz)):
+                station.step(station.joint_targets_rad)
+                recorder.after_tick()
+            run_scoop(station, scene, ik, params, on_tick=recorder.after_tick)
+            truth = station.ground_truth()
+            outcome = Outcome(truth.success_score)
+            path = recorder.finish(outcome)
+        except BaseException:
+            recorder.discard()
+            raise
     return ExpertEpisode(
         path=path,
         scene_config=scene_config,
         params=params,
         outcome=outcome,
-        food_state=state,
+        food_state=truth.food_state,
         frame_count=recorder.frames_written,
     )

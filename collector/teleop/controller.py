@@ -2,8 +2,8 @@
 
 Each tick the commanded cup pose moves towards the (clamped) goal at bounded speed
 (`teleop_limits`), `SpoonIK` turns it into joint targets no faster than its joint speed
-limit, and `FeedingSim.step` drives the position servos towards them, so the spoon pushes
-and lifts food as a real arm would. A joint goal (the fine-adjustment sliders) takes over
+limit, and the station's `step` drives the position servos towards them, so the spoon
+pushes and lifts food as a real arm would. A joint goal (the fine-adjustment sliders) takes over
 until the next pose goal: the joints then move straight to it, speed-limited, and the
 commanded pose follows them by forward kinematics.
 """
@@ -12,23 +12,27 @@ from __future__ import annotations
 
 import numpy as np
 
-from collector.sim.feeding_sim import FeedingSim
 from collector.sim.ik import SpoonIK
+from collector.station import Station
 from collector.teleop.limits import WorkspaceLimits, clamp_position, step_towards
 
 
 class TeleopController:
-    """Drives `sim` towards the operator's goal: a cup-centre pose or a joint vector."""
+    """Drives `station` towards the operator's goal: a cup-centre pose or a joint vector.
+    `ik` is the station's arm: its MuJoCo model gives the joint range and the kinematics."""
 
-    def __init__(self, sim: FeedingSim, ik: SpoonIK, limits: WorkspaceLimits | None = None) -> None:
-        self.sim = sim
+    def __init__(
+        self, station: Station, ik: SpoonIK, limits: WorkspaceLimits | None = None
+    ) -> None:
+        self.station = station
         self.ik = ik
         self.limits = limits or WorkspaceLimits()
-        self.sync_to_sim()
+        self.sync_to_station()
 
-    def sync_to_sim(self) -> None:
-        """Make the command and the goal the pose of the sim's joint targets (after a reset)."""
-        self._command_pos_m, self._command_rot = self.ik.site_pose(self.sim.joint_targets_rad)
+    def sync_to_station(self) -> None:
+        """Make the command and the goal the pose of the station's joint targets (after a
+        reset)."""
+        self._command_pos_m, self._command_rot = self.ik.site_pose(self.station.joint_targets_rad)
         self._goal_pos_m, self._goal_rot = self._command_pos_m.copy(), self._command_rot.copy()
         self._joint_goal_rad: np.ndarray | None = None
 
@@ -61,9 +65,9 @@ class TeleopController:
         self._joint_goal_rad = np.clip(np.asarray(q_rad, dtype=float), low, high)
 
     def tick(self) -> np.ndarray:
-        """Step the simulation one control tick towards the goal; returns the joint targets."""
-        dt_s = self.sim.control_period_s
-        q_previous = self.sim.joint_targets_rad
+        """Step the station one control tick towards the goal; returns the joint targets."""
+        dt_s = 1.0 / self.station.control_hz
+        q_previous = self.station.joint_targets_rad
         if self._joint_goal_rad is None:
             self._command_pos_m, self._command_rot = step_towards(
                 self._command_pos_m,
@@ -81,5 +85,5 @@ class TeleopController:
             )
             self._command_pos_m, self._command_rot = self.ik.site_pose(q_target)
             self._goal_pos_m, self._goal_rot = self._command_pos_m, self._command_rot
-        self.sim.step(q_target)
+        self.station.step(q_target)
         return q_target

@@ -78,7 +78,7 @@ class TeleopServer:
         self._message = recovery_markdown(self.recovered)
         self._stop = threading.Event()
         self._thread = threading.Thread(target=self._run, name="teleop-sim", daemon=True)
-        self.pacer = RealTimePacer(self.session.sim.control_period_s)
+        self.pacer = RealTimePacer(1.0 / self.session.station.control_hz)
         self._draw_scene()
         joint_range = self.session.ik.model.jnt_range[:6]
         self.gui: TeleopGui = build_gui(
@@ -111,7 +111,7 @@ class TeleopServer:
 
     def _draw_scene(self) -> None:
         session = self.session
-        self._view = SceneView(self.server, session.scene, session.sim.data)
+        self._view = SceneView(self.server, session.scene, session.station.sim.data)
         self._camera = CameraWorker(session.scene, max_pending=1)
         pos_m, rot = session.controller.goal_pose
         self._gizmo = self.server.scene.add_transform_controls(
@@ -160,7 +160,7 @@ class TeleopServer:
             if received_s is not None:
                 pending_latency.append((received_s, time.perf_counter()))
             if tick % ticks_per_view == 0:
-                self._view.update(session.sim.data)
+                self._view.update(session.station.sim.data)
                 if session.controller.joint_goal_active or self._snap_requested.is_set():
                     self._snap_requested.clear()
                     self._snap_gizmo()
@@ -250,7 +250,7 @@ class TeleopServer:
         begin(self.gui.scene_config(self.session.scene_config))
         if self.session.scene is not scene_before:
             self._redraw_scene()
-            self.pacer = RealTimePacer(self.session.sim.control_period_s)
+            self.pacer = RealTimePacer(1.0 / self.session.station.control_hz)
         self._snap_gizmo()
         self._sync_joint_sliders()
 
@@ -261,7 +261,9 @@ class TeleopServer:
         self._gizmo.wxyz = rotation_to_quat(rot)
 
     def _sync_joint_sliders(self) -> None:
-        for slider, value in zip(self.gui.joints, self.session.sim.joint_targets_rad, strict=True):
+        for slider, value in zip(
+            self.gui.joints, self.session.station.joint_targets_rad, strict=True
+        ):
             slider.value = float(value)
 
     def _update_camera(self) -> None:
@@ -274,7 +276,7 @@ class TeleopServer:
         frames = self._camera.ready()
         if frames:
             self.gui.camera.image = frames[-1].rgb
-        self._camera.submit(0, self.session.sim.data)
+        self._camera.submit(0, self.session.station.sim.data)
 
     def _update_status(self) -> None:
         session = self.session

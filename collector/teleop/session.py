@@ -1,4 +1,4 @@
-"""`TeleopSession`: the scene, the arm under teleop, and the episode being recorded.
+"""`TeleopSession`: the simulated station, the arm under teleop, and the episode recorded.
 
 Everything the page controls happens here, with no browser involved, one call at a time
 from the simulation loop's thread. An episode goes IDLE → RECORDING → REVIEW, then SAVED
@@ -24,6 +24,7 @@ from collector.sim.feeding_sim import FeedingSim
 from collector.sim.ik import SpoonIK
 from collector.sim.scene import build_scene
 from collector.sim.scene_config import SceneConfig
+from collector.sim.station import SimStation
 from collector.teleop.controller import TeleopController
 from collector.teleop.limits import WorkspaceLimits
 
@@ -40,11 +41,12 @@ class SessionConfig:
 
     folder: Path = contract.DEFAULT_RECORDINGS_DIR
     operator: str = "operator"  # a person's name, written into every recording
-    camera_hz: float = DEFAULT_CAMERA_HZ
+    camera_hz: float = DEFAULT_CAMERA_HZ  # the simulated camera's rate, recorded
 
 
 class TeleopSession:
-    """One scene at a time, driven by a `TeleopController`, recorded on demand."""
+    """One scene at a time as a `SimStation`, driven by a `TeleopController`, recorded on
+    demand. Everything but building the station goes through the station's protocol."""
 
     def __init__(
         self,
@@ -66,8 +68,8 @@ class TeleopSession:
 
     def _build(self, scene_config: SceneConfig) -> None:
         self.scene = build_scene(scene_config)
-        self.sim = FeedingSim(self.scene)
-        self.controller = TeleopController(self.sim, self.ik, self._limits)
+        self.station = SimStation(FeedingSim(self.scene), self.config.camera_hz)
+        self.controller = TeleopController(self.station, self.ik, self._limits)
 
     @property
     def scene_config(self) -> SceneConfig:
@@ -78,7 +80,7 @@ class TeleopSession:
         """Simulated time recorded so far (frozen in review)."""
         if self._recorder is None:
             return 0.0
-        return self._recorder.frames_submitted / self.config.camera_hz
+        return self._recorder.frames_requested / self.station.camera_hz
 
     @property
     def frames_written(self) -> int:
@@ -101,13 +103,14 @@ class TeleopSession:
         Refused while an episode is recording or in review."""
         self._require(EpisodeState.IDLE, "reset the scene")
         if scene_config is not None and scene_config != self.scene.config:
+            self.station.close()
             self._build(scene_config)
         else:
-            self.sim.reset()
-            self.controller.sync_to_sim()
+            self.station.reset()
+            self.controller.sync_to_station()
 
     def tick(self) -> None:
-        """One control tick: the controller steps the physics, the recorder samples it."""
+        """One control tick: the controller steps the station, the recorder samples it."""
         self.controller.tick()
         if self.state is EpisodeState.RECORDING and self._recorder is not None:
             self._recorder.after_tick()
@@ -117,8 +120,7 @@ class TeleopSession:
         self.reset(scene_config)
         name = self._episode_name()
         self._recorder = EpisodeRecorder(
-            self.sim,
-            RecorderConfig(self.config.folder, name, self.config.operator, self.config.camera_hz),
+            self.station, RecorderConfig(self.config.folder, name, self.config.operator)
         )
         self._recorder.after_tick()
         self.state = EpisodeState.RECORDING
@@ -128,7 +130,7 @@ class TeleopSession:
     def stop(self) -> float:
         """Stop sampling and freeze the automatic score of the food state now."""
         self._require(EpisodeState.RECORDING, "stop")
-        self.auto_score = self.sim.success_score()
+        self.auto_score = self.station.ground_truth().success_score
         self.state = EpisodeState.REVIEW
         return self.auto_score
 
@@ -158,9 +160,10 @@ class TeleopSession:
         return self.start(scene_config)
 
     def close(self) -> None:
-        """Discard an unsaved episode (on shutdown)."""
+        """Discard an unsaved episode and close the station (on shutdown)."""
         if self._recorder is not None:
             self.discard()
+        self.station.close()
 
     def _require(self, state: EpisodeState, action: str) -> None:
         if self.state is not state:

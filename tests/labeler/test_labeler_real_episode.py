@@ -9,6 +9,7 @@ from collector.sim.feeding_sim import FeedingSim
 from collector.sim.render import SceneCamera
 from collector.sim.scene import build_scene
 from collector.sim.scene_config import SceneConfig
+from collector.sim.station import SimStation
 from labeler.masks import frame_masks
 from labeler.preannotate import preannotate_from_ground_truth, verify_frames
 
@@ -18,12 +19,13 @@ CONTROL_TICKS = 20  # 10 camera frames at 30 Hz
 def test_real_episode_masks_cover_the_segmented_bowl(tmp_path: Path) -> None:
     scene = build_scene(SceneConfig(bowl="PM", position="P1", food_pieces=20, seed=3))
     sim = FeedingSim(scene, settle_s=0.0)
-    recorder = EpisodeRecorder(sim, RecorderConfig(tmp_path, "real", "expert:test"))
-    recorder.after_tick()
-    for _tick in range(CONTROL_TICKS):
-        sim.step(sim.joint_targets_rad)
+    with SimStation(sim) as station:
+        recorder = EpisodeRecorder(station, RecorderConfig(tmp_path, "real", "expert:test"))
         recorder.after_tick()
-    path = recorder.finish()
+        for _tick in range(CONTROL_TICKS):
+            station.step(station.joint_targets_rad)
+            recorder.after_tick()
+        path = recorder.finish()
     with SceneCamera(scene) as camera:
         bowl_pixels = camera.render_geom_ids(sim.data) == scene.bowl_visual_geom_id
 

@@ -65,7 +65,9 @@ def test_drag_and_record_from_the_page(server: TeleopServer, page: Page) -> None
     assert np.linalg.norm(moved_m) > 0.6 * DRAG_M
 
     def arm_arrived() -> bool:
-        cup_m = server.session.controller.ik.site_pose(server.session.sim.joint_positions_rad)[0]
+        cup_m = server.session.controller.ik.site_pose(server.session.station.joint_positions_rad)[
+            0
+        ]
         return bool(np.linalg.norm(cup_m - goal_m) < 0.003)
 
     wait_for(arm_arrived, "the arm to reach the dragged pose")

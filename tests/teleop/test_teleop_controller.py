@@ -10,6 +10,7 @@ from collector.sim.ik import SpoonIK
 from collector.sim.scene import build_scene
 from collector.sim.scene_config import SceneConfig
 from collector.sim.spoon import CUP_CENTER_SITE
+from collector.sim.station import SimStation
 from collector.teleop.controller import TeleopController
 from collector.teleop.limits import WorkspaceLimits, clamp_position, step_towards
 
@@ -21,11 +22,18 @@ def scene():
 
 @pytest.fixture
 def controller(scene) -> TeleopController:
-    return TeleopController(FeedingSim(scene), SpoonIK())
+    return TeleopController(SimStation(FeedingSim(scene)), SpoonIK())
+
+
+def sim_of(controller: TeleopController) -> FeedingSim:
+    """The physics behind the controller's station, to measure where the cup really is."""
+    station = controller.station
+    assert isinstance(station, SimStation)
+    return station.sim
 
 
 def cup_position_m(controller: TeleopController) -> np.ndarray:
-    sim = controller.sim
+    sim = sim_of(controller)
     return sim.data.site_xpos[sim.model.site(CUP_CENTER_SITE).id].copy()
 
 
@@ -40,7 +48,7 @@ def distance_to_polyline_m(point: np.ndarray, polyline: np.ndarray) -> float:
 def joint_steps_rad(controller: TeleopController, ticks: int) -> np.ndarray:
     steps = []
     for _ in range(ticks):
-        before = controller.sim.joint_targets_rad
+        before = controller.station.joint_targets_rad
         steps.append(np.abs(controller.tick() - before).max())
     return np.array(steps)
 
@@ -57,7 +65,7 @@ def test_dragged_path_is_followed_by_the_physical_spoon(controller: TeleopContro
         q_target = controller.tick()
         ik_error_m.append(np.linalg.norm(controller.ik.site_pose(q_target)[0] - goal_m))
         off_path_m.append(distance_to_polyline_m(cup_position_m(controller), path_m))
-    controller.sim.hold(0.6)
+    sim_of(controller).hold(0.6)
     assert max(ik_error_m) < 0.001  # the joint targets put the cup on the goal every tick
     assert max(off_path_m) < 0.004  # the servoed arm lags along the path, never off it
     assert np.linalg.norm(cup_position_m(controller) - path_m[-1]) < 0.003
@@ -70,7 +78,7 @@ def test_target_through_the_table_is_clamped_without_jumps(controller: TeleopCon
     steps = joint_steps_rad(controller, 120)
     assert steps.max() <= controller.ik.config.max_joint_speed_rad_s / 60.0 + 1e-9
     assert cup_position_m(controller)[2] > 0.0
-    assert controller.sim.is_finite()
+    assert sim_of(controller).is_finite()
 
 
 def test_unreachable_target_is_clamped_to_reach_without_jumps(
@@ -100,11 +108,11 @@ def test_command_moves_at_bounded_speed_towards_a_far_goal(controller: TeleopCon
 
 
 def test_joint_goal_moves_joints_at_bounded_speed(controller: TeleopController) -> None:
-    goal = controller.sim.joint_targets_rad + np.array([0.5, 0.0, 0.0, 0.0, 0.0, -0.3])
+    goal = controller.station.joint_targets_rad + np.array([0.5, 0.0, 0.0, 0.0, 0.0, -0.3])
     controller.set_joint_goal(goal)
     steps = joint_steps_rad(controller, 30)
     assert steps.max() <= controller.ik.config.max_joint_speed_rad_s / 60.0 + 1e-9
-    np.testing.assert_allclose(controller.sim.joint_targets_rad, goal, atol=1e-9)
+    np.testing.assert_allclose(controller.station.joint_targets_rad, goal, atol=1e-9)
     pos_m, _ = controller.ik.site_pose(goal)
     np.testing.assert_allclose(controller.goal_pose[0], pos_m, atol=1e-9)
 
@@ -135,8 +143,8 @@ def test_tilting_the_gizmo_tilts_the_physical_cup(controller: TeleopController) 
     goal_rot = rot @ tilt  # 0.4 rad about the cup's own x axis: tip up or down
     controller.set_goal_pose(pos_m, goal_rot)
     steps = joint_steps_rad(controller, 90)
-    controller.sim.hold(0.5)
-    sim = controller.sim
+    sim = sim_of(controller)
+    sim.hold(0.5)
     cup_rot = sim.data.site_xmat[sim.model.site(CUP_CENTER_SITE).id].reshape(3, 3)
     error_rad = np.arccos(np.clip((np.trace(goal_rot.T @ cup_rot) - 1.0) / 2.0, -1.0, 1.0))
     assert error_rad < np.deg2rad(1.5)

@@ -81,15 +81,15 @@ def test_reset_is_refused_while_recording_and_rebuilds_on_new_conditions(
     scene_before = session.scene
     session.reset(dataclasses.replace(SCENE, bowl="PS", position="P3"))
     assert session.scene is not scene_before and session.scene_config.bowl == "PS"
-    assert session.controller.sim is session.sim
+    assert session.controller.station is session.station
 
 
 def test_starting_resets_the_arm_to_the_start_pose(session: TeleopSession) -> None:
     record_ticks(session, 60)
-    moved = session.sim.joint_targets_rad
+    moved = session.station.joint_targets_rad
     session.start()
-    assert not np.allclose(session.sim.joint_targets_rad, moved)
-    assert session.sim.ticks == 0
+    assert not np.allclose(session.station.joint_targets_rad, moved)
+    assert session.station.time_s == 0.0
     session.discard()
 
 
