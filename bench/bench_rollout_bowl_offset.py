@@ -25,20 +25,25 @@ from collector.sim.conditions import POSITIONS_M
 from collector.sim.feeding_sim import FeedingSim
 from collector.sim.scene import build_scene
 from collector.sim.scene_config import SceneConfig
+from collector.sim.station import SimStation
+from collector.station import StationDescription
 
 SEEDS = range(1, 9)
 DOWN_BELOW_RIM_M = 0.02
 
 
 class CupTracingPolicy(AvilRolloutPolicy):
-    """The AVIL rollout policy, noting the cup's (x, y) each frame it is down in the bowl."""
+    """The AVIL rollout policy, noting the cup's (x, y) each frame it is down in the bowl of
+    `traced`, the simulation it runs on (the bench's privileged view, not the policy's)."""
 
-    def start(self, sim: FeedingSim) -> None:
-        super().start(sim)
+    traced: FeedingSim
+
+    def start(self, station: StationDescription, joint_targets_rad: np.ndarray) -> None:
+        super().start(station, joint_targets_rad)
         self.down_xy_m: list[np.ndarray] = []
 
     def act(self, observation: Observation) -> np.ndarray:
-        sim = observation.sim
+        sim = self.traced
         cup_m = sim.data.xpos[sim.scene.cup_body_id]
         if cup_m[2] < rim_height_m(sim.scene.bowl) - DOWN_BELOW_RIM_M:
             self.down_xy_m.append(cup_m[:2].copy())
@@ -54,9 +59,11 @@ def main() -> None:
     nominal_m = np.array(POSITIONS_M[position])
     jitters_m, offsets_m = [], []
     for seed in SEEDS:
-        scene_config = SceneConfig(bowl="TG", food=food, position=position, seed=seed)
-        bowl_xy_m = build_scene(scene_config).bowl_xy_m
-        result = run_rollout(scene_config, policy)
+        scene = build_scene(SceneConfig(bowl="TG", food=food, position=position, seed=seed))
+        bowl_xy_m = scene.bowl_xy_m
+        with SimStation(FeedingSim(scene)) as station:
+            policy.traced = station.sim
+            result = run_rollout(station, policy)
         if not policy.down_xy_m:
             print(f"seed {seed}: the cup never went {DOWN_BELOW_RIM_M} m below the rim")
             continue

@@ -25,7 +25,7 @@ import numpy as np
 from avil_model.evaluation.rollout import Observation
 from avil_model.network.predictor import AvilPredictor, load_predictor
 from collector.recording.contract import JOINT_COUNT
-from collector.sim.feeding_sim import FeedingSim
+from collector.station import StationDescription
 
 MAX_LEAD_RAD = 0.1  # above the expert's largest lead (0.067 rad)
 
@@ -45,9 +45,9 @@ class AvilRolloutPolicy:
     def from_checkpoint(cls, checkpoint_dir: Path) -> AvilRolloutPolicy:
         return cls(load_predictor(checkpoint_dir))
 
-    def start(self, sim: FeedingSim) -> None:
+    def start(self, station: StationDescription, joint_targets_rad: np.ndarray) -> None:
         """The first command's lead is the servos' own at the start pose."""
-        self._command_rad = sim.joint_targets_rad
+        self._command_rad = np.array(joint_targets_rad, dtype=float)
 
     def act(self, observation: Observation) -> np.ndarray:
         if observation.rgb is None:

@@ -5,26 +5,51 @@ coordinates; the spoon moves there in a straight line at one fixed height and or
 (no path planning, so it can hit the rim, as at the paper's P2); wrist 2 turns by -0.6 rad
 to scoop; the arm lifts. One setting for every bowl, food and position.
 
-The detector here is the simulation's exact bowl box: the baseline's best case. The centroid
-pixel's ray is intersected with the table plane raised to a typical bowl's half height
-(`plane_height_m`), the calibration a depth camera gives the real setup implicitly.
+The box comes from a `BowlDetector`. In simulation it is `SimBowlDetector`, the scene's
+exact bowl box: the baseline's best case. The centroid pixel's ray, through the station's
+camera intrinsics and pose, is intersected with the table plane raised to a typical bowl's
+half height (`plane_height_m`), the calibration a depth camera gives the real setup
+implicitly.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Protocol
 
 import numpy as np
 
 from avil_model.evaluation.rollout import Observation
 from collector.expert.scoop import cup_rotation
-from collector.recording.contract import DEFAULT_CAMERA_HZ, JOINT_NAMES
+from collector.recording.contract import JOINT_NAMES
+from collector.recording.types import BoxPx, CameraIntrinsics
 from collector.sim.bowl_box import bowl_box_px
-from collector.sim.feeding_sim import FeedingSim
 from collector.sim.ik import SpoonIK
 from collector.sim.scene import Scene
+from collector.station import StationDescription
 
 _WRIST_2 = JOINT_NAMES.index("wrist_2_joint")
+
+
+class BowlDetector(Protocol):
+    """Finds the bowl's box in a camera image."""
+
+    needs_camera: bool  # False: `detect` is given no image
+
+    def detect(self, rgb: np.ndarray | None) -> BoxPx | None:
+        """The bowl's box in `rgb` (H, W, 3) uint8; None when no bowl is seen."""
+
+
+class SimBowlDetector:
+    """The exact box of the scene's bowl, from its geometry: no image needed."""
+
+    needs_camera = False
+
+    def __init__(self, scene: Scene) -> None:
+        self.scene = scene
+
+    def detect(self, rgb: np.ndarray | None) -> BoxPx:
+        return bowl_box_px(self.scene)
 
 
 @dataclass(frozen=True)
@@ -44,46 +69,53 @@ class BaselineConfig:
     lift_s: float = 1.5
 
 
-def bowl_centroid_on_table_m(scene: Scene, plane_height_m: float) -> np.ndarray:
-    """World (x, y) where the bowl box centroid's camera ray meets the plane z = height."""
-    box = bowl_box_px(scene)
-    intrinsics = scene.intrinsics
+def box_centroid_on_plane_m(
+    box: BoxPx, camera: CameraIntrinsics, T_world_cam: np.ndarray, plane_height_m: float
+) -> np.ndarray:
+    """World (x, y) where the camera ray through the box centroid meets the plane z = height."""
     u, v = box.centre_px
-    ray_cam = np.array(
-        [(u - intrinsics.cx_px) / intrinsics.fx_px, (v - intrinsics.cy_px) / intrinsics.fy_px, 1.0]
-    )
-    rotation, origin = scene.T_world_cam[:3, :3], scene.T_world_cam[:3, 3]
+    ray_cam = np.array([(u - camera.cx_px) / camera.fx_px, (v - camera.cy_px) / camera.fy_px, 1.0])
+    rotation, origin = T_world_cam[:3, :3], T_world_cam[:3, 3]
     ray_world = rotation @ ray_cam
     distance = (plane_height_m - origin[2]) / ray_world[2]
     return (origin + distance * ray_world)[:2]
 
 
 class BaselinePolicy:
-    """Detector plus handcrafted scoop, stepped at the camera rate."""
+    """Detector plus handcrafted scoop, stepped at the camera rate. The arm holds its start
+    pose until the detector sees the bowl; the motion's clock starts at that frame."""
 
-    needs_camera = False
-
-    def __init__(
-        self, config: BaselineConfig | None = None, camera_hz: float = DEFAULT_CAMERA_HZ
-    ) -> None:
+    def __init__(self, detector: BowlDetector, config: BaselineConfig | None = None) -> None:
+        self.detector = detector
         self.config = config or BaselineConfig()
-        self.frame_period_s = 1.0 / camera_hz
+        self.needs_camera = detector.needs_camera
         self._ik = SpoonIK()
-        self._target_rad = np.zeros(6)
 
-    def start(self, sim: FeedingSim) -> None:
-        config = self.config
-        self._target_rad = sim.joint_targets_rad
+    def start(self, station: StationDescription, joint_targets_rad: np.ndarray) -> None:
+        self._station = station
+        self.frame_period_s = 1.0 / station.camera_hz
+        self._target_rad = np.array(joint_targets_rad, dtype=float)
         self._start_pos_m, _ = self._ik.site_pose(self._target_rad)
-        self._rotation = cup_rotation(np.array(config.tool_heading_xy), config.tool_pitch_rad)
-        goal_xy = bowl_centroid_on_table_m(sim.scene, config.plane_height_m)
-        self._goal_m = np.array([goal_xy[0], goal_xy[1], config.scoop_height_m])
+        self._rotation = cup_rotation(
+            np.array(self.config.tool_heading_xy), self.config.tool_pitch_rad
+        )
+        self._goal_m: np.ndarray | None = None
+        self._first_frame = 0  # of the motion: the frame the bowl was found at
         self._turn_start_rad: np.ndarray | None = None
         self._lift_start: tuple[np.ndarray, np.ndarray] | None = None
 
     def act(self, observation: Observation) -> np.ndarray:
         config = self.config
-        time_s = (observation.frame_index + 1) * self.frame_period_s
+        if self._goal_m is None:
+            box = self.detector.detect(observation.rgb)
+            if box is None:
+                return self._target_rad
+            goal_xy = box_centroid_on_plane_m(
+                box, self._station.camera, self._station.T_world_cam, config.plane_height_m
+            )
+            self._goal_m = np.array([goal_xy[0], goal_xy[1], config.scoop_height_m])
+            self._first_frame = observation.frame_index
+        time_s = (observation.frame_index - self._first_frame + 1) * self.frame_period_s
         move_end_s = config.orient_s + config.move_s + config.pause_s
         turn_end_s = move_end_s + config.turn_s
         if time_s <= move_end_s:

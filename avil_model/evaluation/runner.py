@@ -17,10 +17,13 @@ from typing import Any
 
 from tqdm import tqdm
 
-from avil_model.evaluation.baseline import BaselinePolicy
+from avil_model.evaluation.baseline import BaselinePolicy, SimBowlDetector
 from avil_model.evaluation.grid import GridSpec, Trial, build_grid
 from avil_model.evaluation.rollout import Policy, RolloutConfig, TrialResult, run_rollout
+from collector.sim.feeding_sim import FeedingSim
+from collector.sim.scene import Scene, build_scene
 from collector.sim.scene_config import SceneConfig
+from collector.sim.station import SimStation
 
 RESULTS_FILE = "results.jsonl"
 
@@ -75,25 +78,28 @@ def _init_worker(
         _worker_policies["avil"] = AvilRolloutPolicy.from_checkpoint(Path(checkpoint))
 
 
-def _policy_for(method: str, rollout: RolloutConfig) -> Policy:
+def _policy_for(method: str, scene: Scene) -> Policy:
     if method == "baseline":
-        return BaselinePolicy(camera_hz=rollout.camera_hz)
+        return BaselinePolicy(SimBowlDetector(scene))
     return _worker_policies[method]
 
 
 def run_trial(trial: Trial) -> dict[str, Any]:
-    """Run one trial in this process and return its result row."""
+    """Run one trial in this process, on a fresh simulated station, and return its row."""
     rollout = _worker_rollout or RolloutConfig()
-    scene = SceneConfig(
-        bowl=trial.bowl,
-        food=trial.food,
-        position=trial.position,
-        distractors=trial.distractors,
-        seed=trial.seed,
+    scene = build_scene(
+        SceneConfig(
+            bowl=trial.bowl,
+            food=trial.food,
+            position=trial.position,
+            distractors=trial.distractors,
+            seed=trial.seed,
+        )
     )
-    result: TrialResult = run_rollout(
-        scene, _policy_for(trial.method, rollout), rollout, _worker_strips.get(trial.key)
-    )
+    with SimStation(FeedingSim(scene), rollout.camera_hz) as station:
+        result: TrialResult = run_rollout(
+            station, _policy_for(trial.method, scene), rollout, _worker_strips.get(trial.key)
+        )
     return {"key": trial.key, **trial.to_dict(), **result.to_dict()}
 
 

@@ -10,6 +10,8 @@ from avil_model.evaluation.rollout import Observation
 from collector.sim.feeding_sim import FeedingSim
 from collector.sim.scene import build_scene
 from collector.sim.scene_config import SceneConfig
+from collector.sim.station import SimStation
+from collector.station import StationDescription
 
 FRAMES = 90  # 3 s at the camera rate
 IMAGE = np.zeros((48, 64, 3), np.uint8)
@@ -25,18 +27,20 @@ class PredictsNoMotion:
 def hold_for_frames(policy: AvilRolloutPolicy | None) -> np.ndarray:
     """Joint drift (6,) rad after FRAMES frames of commanding `policy`, or, with None, of
     commanding the measured joints themselves."""
-    sim = FeedingSim(build_scene(SceneConfig(bowl="TG", food="granular", position="P1")))
-    start_rad = sim.joint_positions_rad
-    ticks_per_frame = round(sim.scene.config.control_rate_hz / 30)
+    station = SimStation(
+        FeedingSim(build_scene(SceneConfig(bowl="TG", food="granular", position="P1")))
+    )
+    description = StationDescription.of(station)
+    start_rad = station.joint_positions_rad
     if policy is not None:
-        policy.start(sim)
+        policy.start(description, station.joint_targets_rad)
     for frame in range(FRAMES):
-        measured = sim.joint_positions_rad
+        measured = station.joint_positions_rad
         history = np.repeat(measured[None], 4, axis=0)
-        target = measured if policy is None else policy.act(Observation(frame, IMAGE, history, sim))
-        for _ in range(ticks_per_frame):
-            sim.step(target)
-    return sim.joint_positions_rad - start_rad
+        target = measured if policy is None else policy.act(Observation(frame, IMAGE, history))
+        for _ in range(description.ticks_per_frame):
+            station.step(target)
+    return station.joint_positions_rad - start_rad
 
 
 def test_predicting_no_motion_holds_the_arm_where_commanding_positions_lets_it_sag() -> None:
@@ -47,11 +51,13 @@ def test_predicting_no_motion_holds_the_arm_where_commanding_positions_lets_it_s
 
 
 def test_the_lead_is_bounded_so_a_held_back_arm_never_winds_up() -> None:
-    sim = FeedingSim(build_scene(SceneConfig(bowl="TG", food="granular", position="P1")))
+    station = SimStation(
+        FeedingSim(build_scene(SceneConfig(bowl="TG", food="granular", position="P1")))
+    )
     policy = AvilRolloutPolicy(PredictsNoMotion(), max_lead_rad=0.1)
-    policy.start(sim)
-    held_back = sim.joint_positions_rad - np.array([0.5, -0.5, 0.05, 0.0, 0.0, 0.0])
+    policy.start(StationDescription.of(station), station.joint_targets_rad)
+    held_back = station.joint_positions_rad - np.array([0.5, -0.5, 0.05, 0.0, 0.0, 0.0])
     history = np.repeat(held_back[None], 4, axis=0)
     for frame in range(3):
-        command = policy.act(Observation(frame, IMAGE, history, sim))
+        command = policy.act(Observation(frame, IMAGE, history))
     np.testing.assert_allclose(command - held_back, [0.1, -0.1, 0.05, 0.0, 0.0, 0.0], atol=1e-3)

@@ -10,19 +10,28 @@ import numpy as np
 import pytest
 
 import avil_model.evaluation.runner as evaluation
-from avil_model.evaluation.baseline import BaselinePolicy
+from avil_model.evaluation.baseline import BaselinePolicy, SimBowlDetector
 from avil_model.evaluation.cli import main
 from avil_model.evaluation.grid import GridSpec, build_grid
 from avil_model.evaluation.report import write_report
-from avil_model.evaluation.rollout import run_rollout
+from avil_model.evaluation.rollout import TrialResult, run_rollout
 from avil_model.evaluation.runner import EvaluationConfig, run_evaluation
+from collector.sim.feeding_sim import FeedingSim
+from collector.sim.scene import build_scene
 from collector.sim.scene_config import SceneConfig
+from collector.sim.station import SimStation
+
+
+def baseline_trial(scene_config: SceneConfig) -> TrialResult:
+    scene = build_scene(scene_config)
+    with SimStation(FeedingSim(scene)) as station:
+        return run_rollout(station, BaselinePolicy(SimBowlDetector(scene)))
 
 
 def test_baseline_acquires_food_at_p1_and_is_deterministic() -> None:
     scene = SceneConfig(bowl="TG", food="granular", position="P1", seed=11)
-    first = run_rollout(scene, BaselinePolicy())
-    second = run_rollout(scene, BaselinePolicy())
+    first = baseline_trial(scene)
+    second = baseline_trial(scene)
     assert first == second
     assert first.score > 0
     assert first.in_spoon > 0
