@@ -1,9 +1,16 @@
 """`avil-collect`: teach the simulated UR5e to scoop in the browser and record demos.
 
+    avil-collect                                  # http://127.0.0.1:8080/
+    avil-collect recordings/ --port 9000
+    avil-collect --host 0.0.0.0 --allow-remote --public-host robot-pc.lan \
+        --token "$(openssl rand -hex 16)"        # http://robot-pc.lan:8080/?token=...
+
 Starts the teleop page on the default scene (or the one the options name), prints its URL
-and serves until Ctrl-C. The page binds 127.0.0.1 only; another host needs `--allow-remote`
-because viser has no authentication and accepts any origin. Exit code 2 on bad input (one
-line on stderr, no traceback).
+and serves until Ctrl-C. The page answers only requests that name it in `Host` and, from a
+browser, come from its own origin (`collector.teleop.access`). It binds loopback unless
+`--allow-remote` is given, which also needs a `--token` every request must carry; a remote
+browser reaches it by the bound address, this machine's name or a `--public-host`. Exit code
+2 on bad input or a taken port (one line on stderr, no traceback).
 """
 
 from __future__ import annotations
@@ -18,6 +25,7 @@ from collector.recording import contract
 from collector.recording.types import RecordingError
 from collector.sim.conditions import BOWLS, FOODS, POSITIONS_M
 from collector.sim.scene_config import SceneConfig
+from collector.teleop.access import MIN_TOKEN_CHARS, is_loopback
 from collector.teleop.server import LOOPBACK_HOST, TeleopServer, TeleopServerConfig
 from collector.teleop.session import SessionConfig
 
@@ -32,10 +40,11 @@ def main(argv: Sequence[str] | None = None) -> int:
     except (RecordingError, OSError, ValueError) as error:
         print(f"{PROGRAM}: error: {error}", file=sys.stderr)
         return 2
-    if config.host != LOOPBACK_HOST:
+    if not is_loopback(config.host):
         print(
             f"{PROGRAM}: WARNING: serving on {config.host}: anyone who can reach this port "
-            "can drive the robot and write recordings (no authentication).",
+            "and has the token can drive the robot and write recordings; plain HTTP carries "
+            "the token unencrypted.",
             file=sys.stderr,
         )
     for result in server.recovered:
@@ -54,11 +63,18 @@ def main(argv: Sequence[str] | None = None) -> int:
 
 
 def config_from_arguments(arguments: argparse.Namespace) -> TeleopServerConfig:
-    """The server config the options describe; a remote host without the flag is an error."""
-    if arguments.host != LOOPBACK_HOST and not arguments.allow_remote:
-        raise ValueError(
-            f"--host {arguments.host}: serving beyond this machine needs --allow-remote"
-        )
+    """The server config the options describe; a remote host without the flag and a token
+    is an error."""
+    if not is_loopback(arguments.host):
+        if not arguments.allow_remote:
+            raise ValueError(
+                f"--host {arguments.host}: serving beyond this machine needs --allow-remote"
+            )
+        if arguments.token is None:
+            raise ValueError(
+                f"--host {arguments.host}: serving beyond this machine needs --token "
+                f"(at least {MIN_TOKEN_CHARS} characters)"
+            )
     if not 0 < arguments.port < 65536:
         raise ValueError(f"--port {arguments.port}: not a TCP port")
     scene = SceneConfig(
@@ -73,6 +89,8 @@ def config_from_arguments(arguments: argparse.Namespace) -> TeleopServerConfig:
         scene=scene,
         host=arguments.host,
         port=arguments.port,
+        public_hosts=tuple(arguments.public_host),
+        token=arguments.token,
     )
 
 
@@ -93,7 +111,19 @@ def _parser() -> argparse.ArgumentParser:
     parser.add_argument(
         "--allow-remote",
         action="store_true",
-        help="allow a --host other than 127.0.0.1 (the page has no authentication)",
+        help="allow a --host off loopback (needs --token)",
+    )
+    parser.add_argument(
+        "--token",
+        help=f"token every request must carry, at least {MIN_TOKEN_CHARS} characters "
+        "(needed off loopback; the printed URL carries it)",
+    )
+    parser.add_argument(
+        "--public-host",
+        action="append",
+        default=[],
+        metavar="NAME",
+        help="a name remote browsers use for this machine (repeatable)",
     )
     parser.add_argument("--operator", default="operator", help="your name, in each recording")
     parser.add_argument("--bowl", choices=tuple(BOWLS), default=defaults.bowl)

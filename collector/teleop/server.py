@@ -5,6 +5,10 @@ Threads: viser calls the GUI and gizmo callbacks on its own threads; they only q
 60 Hz tick it applies the queued actions and the newest gizmo pose, steps the physics
 (recording when asked), sends the body and food poses to the page at `view_hz`, and the
 camera image and status at lower rates, then waits for the wall clock when it is ahead.
+
+Every HTTP request and WebSocket upgrade first meets the server's `AccessPolicy`
+(`collector.teleop.access`, hooked into viser by `collector.teleop.viser_guard`): other
+sites' pages in the operator's browser cannot load the page's stream or press its buttons.
 """
 
 from __future__ import annotations
@@ -22,6 +26,7 @@ from collector.recording.catalog import list_recordings
 from collector.recording.recovery import RecoveryResult, recover_folder
 from collector.sim.camera_worker import CameraWorker
 from collector.sim.scene_config import SceneConfig
+from collector.teleop.access import AccessPolicy, check_token, page_url
 from collector.teleop.gui import (
     SCORE_OF_ACTION,
     Action,
@@ -37,6 +42,7 @@ from collector.teleop.limits import quat_to_rotation, rotation_to_quat
 from collector.teleop.realtime_pacer import RealTimePacer
 from collector.teleop.session import EpisodeState, SessionConfig, TeleopSession
 from collector.teleop.view import SceneView
+from collector.teleop.viser_guard import RequestGuard, start_guarded_viser
 
 LOOPBACK_HOST = "127.0.0.1"
 
@@ -47,14 +53,20 @@ class TeleopServerConfig:
 
     session: SessionConfig = field(default_factory=SessionConfig)
     scene: SceneConfig = field(default_factory=SceneConfig)
-    host: str = LOOPBACK_HOST  # viser has no authentication: anything else is reachable
-    port: int = 8080
+    host: str = LOOPBACK_HOST  # the address bound; off loopback, give a token
+    port: int = 8080  # 0: any free port
+    public_hosts: tuple[str, ...] = ()  # names remote browsers use, beside the bound address
+    token: str | None = None  # every request must carry it when set
     view_hz: float = 30.0  # body and food poses sent to the page
     camera_view_hz: float = 5.0  # the camera image shown beside the 3D view
     status_hz: float = 4.0
     gizmo_scale_m: float = 0.15
     view_from_m: tuple[float, float, float] = (0.55, 1.05, 0.60)  # the page's first viewpoint
     view_at_m: tuple[float, float, float] = (-0.05, 0.42, 0.18)
+
+    def __post_init__(self) -> None:
+        if self.token is not None:
+            check_token(self.token)
 
 
 class TeleopServer:
@@ -66,7 +78,8 @@ class TeleopServer:
         self.recovered: list[RecoveryResult] = recover_folder(config.session.folder)
         self.session = TeleopSession(config.session, config.scene)
         self.latency = LatencyLog()
-        self.server = viser.ViserServer(host=config.host, port=config.port, verbose=False)
+        self.guard = RequestGuard()
+        self.server = start_guarded_viser(config.host, config.port, self.guard)
         self.server.scene.set_up_direction("+z")
         self.server.initial_camera.position = config.view_from_m
         self.server.initial_camera.look_at = config.view_at_m
@@ -88,10 +101,15 @@ class TeleopServer:
             slider.on_update(self._on_joint_slider)
         self._sync_joint_sliders()
         self._refresh_catalog()
+        self.guard.policy = AccessPolicy.for_server(
+            config.host, self.server.get_port(), config.public_hosts, config.token
+        )
 
     @property
     def url(self) -> str:
-        return f"http://{self.server.get_host()}:{self.server.get_port()}"
+        """The page's address, with the token when there is one."""
+        config = self.config
+        return page_url(config.host, self.server.get_port(), config.public_hosts, config.token)
 
     def start(self) -> None:
         self._thread.start()
