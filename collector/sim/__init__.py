@@ -9,6 +9,7 @@ from collector.sim.ik import IKConfig, SpoonIK
 from collector.sim.render import SceneCamera
 from collector.sim.scene import Scene, build_scene
 from collector.sim.scene_config import CameraConfig, SceneConfig, ScoreThresholds
+from collector.sim.station import SimStation
 
 __all__ = [
     "BOWLS",
@@ -24,6 +25,7 @@ __all__ = [
     "SceneCamera",
     "SceneConfig",
     "ScoreThresholds",
+    "SimStation",
     "SpoonIK",
     "bowl_box_px",
     "build_scene",
