@@ -1,19 +1,16 @@
 """The trained AVIL network as a rollout policy: image + last k joints in, next target out.
 
 The network predicts where the joints will be; the demonstrations recorded where they were,
-not where the expert told the servos to go. The expert's targets ran ahead of the measured
-joints by up to 0.067 rad (shoulder lift, pressing the cup on the bowl floor against
-gravity; 0.001 rad typical). Commanding the predicted positions themselves drops that lead:
-a policy that predicts no motion lets the arm sag 0.013 rad in 3 s, and on the pipeline's
-checkpoint the cup rode over the food: mean success 0 in the 5 trials each of TG at P1
-and PM at P3 with semi-solid food and PS at P2 with granular. So the predicted motion is
-added to the last command, keeping the servos' lead:
+not where the expert told the servos to go, and the servos' targets run ahead of the
+measured joints (most where the cup presses on the bowl floor against gravity). Commanding
+the predicted positions themselves would drop that lead and let the arm sag, so the
+predicted motion is added to the last command, keeping the lead:
 
     command_t+1 = p^_t+1 + (command_t - p_t)
 
-which scored 0.60, 0.80 and 0.54 in those trials (TG at P1 with granular: 0.80 before,
-0.74 after). The lead is bounded per joint by `max_lead_rad`, so an arm held back (by the
-bowl, say) never winds its command up.
+The lead is bounded per joint by `max_lead_rad`, so an arm held back (by the bowl, say)
+never winds its command up. docs/decisions/015-servo-lead-in-rollouts.md has the trials
+that decided it.
 """
 
 from __future__ import annotations
@@ -27,7 +24,7 @@ from avil_model.network.predictor import AvilPredictor, load_predictor
 from collector.recording.contract import JOINT_COUNT
 from collector.station import StationDescription
 
-MAX_LEAD_RAD = 0.1  # above the expert's largest lead (0.067 rad)
+MAX_LEAD_RAD = 0.1  # above the largest lead the scripted expert's demonstrations show
 
 
 class AvilRolloutPolicy:

@@ -1,14 +1,12 @@
 """A scripted scoop: eased cup-pose waypoints through the bowl, followed with IK.
 
-The motion that lifted food in the field-note trials: come over the bowl, descend with
-the cup pitched tip-down, drag along the floor towards the robot while flattening the
-pitch, tilt the cup up near the wall, lift well above the rim and hold still.
+The motion: come over the bowl, descend with the cup pitched tip-down, drag along the
+floor towards the robot while flattening the pitch, tilt the cup up near the wall, lift
+well above the rim and hold still.
 
 Each segment's move is eased and starts before the previous one has ended, so the cup
-never rests between waypoints. Demonstrations that came to rest at the bottom of the
-descent taught the policy a standstill there: on the 12 cm bowl at P1 (traced) its cup
-crept towards that point and never started the drag. Without the overlap 40 of the
-pipeline's 180 AVIL trials ran to the timeout, with it 8.
+never rests between waypoints: demonstrations that come to rest at the bottom of the
+descent teach a policy to stand still there (docs/decisions/017-overlapping-scoop.md).
 
 Frames: the drag direction `d` is horizontal, from the bowl centre towards the robot base;
 a cup pitch p (rad, positive tip-down) gives the cup frame y = cos p d - sin p z_world and
