@@ -19,7 +19,7 @@ from labeler.label_store import LabelStore, VersionConflict
 from labeler.routes import exchange, frames, labels, recordings
 from labeler.routes.responses import uncached_json
 from labeler.routes.state import LabelerState
-from labeler.security import SecurityMiddleware
+from labeler.security import SecurityMiddleware, token_cookie_name
 from labeler.sqlite_store import SqliteLabelStore
 from labeler.web_files import page_routes
 
@@ -48,6 +48,7 @@ def create_app(config: LabelerConfig, store: LabelStore | None = None) -> FastAP
         SecurityMiddleware,
         allowed_hosts=config.allowed_hosts,
         token=config.token,
+        token_cookie=token_cookie_name(config.port),
         max_body_bytes=config.max_body_bytes,
     )
     app.include_router(page_routes())

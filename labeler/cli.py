@@ -4,11 +4,15 @@ its labels without the page.
     avil-label recordings/                      # http://127.0.0.1:8765/
     avil-label recordings/ --port 9000
     avil-label recordings/ --host 0.0.0.0 --allow-remote --token "$(openssl rand -hex 16)"
+    avil-label recordings/ --host 0.0.0.0 --allow-remote --token … --public-host lab.example
     avil-label recordings/ --export voc --verified-only   # into recordings/exports/voc-<time>
     avil-label recordings/ --import-voc labelimg_folder/
 
 Binding anything but loopback takes both `--allow-remote` and a token of at least 16
-characters; the page is then opened as `http://<host>:<port>/?token=<token>`.
+characters (letters, digits, `. _ ~ -`); the page is then opened as
+`http://<host>:<port>/?token=<token>`. Bound to every interface (`0.0.0.0`, `::`), the server
+answers requests naming any address of the machine; `--public-host NAME` (repeatable) adds
+a name it is reached by, such as its DNS name.
 """
 
 from __future__ import annotations
@@ -21,7 +25,13 @@ from pathlib import Path
 import uvicorn
 
 from labeler.app import create_app
-from labeler.config import MIN_TOKEN_CHARS, LabelerConfig, is_loopback
+from labeler.config import (
+    MIN_TOKEN_CHARS,
+    LabelerConfig,
+    host_name_problem,
+    is_loopback,
+    token_problem,
+)
 from labeler.export import ExportFormat, export_labels
 from labeler.frame_source import FrameSource
 from labeler.sqlite_store import SqliteLabelStore
@@ -39,6 +49,7 @@ class LabelArgs:
     port: int
     allow_remote: bool
     token: str | None
+    public_host: list[str] | None  # more names the server is reached by
     no_preannotate: bool
     export: ExportFormat | None  # export and exit instead of serving
     verified_only: bool
@@ -47,25 +58,38 @@ class LabelArgs:
 
 def labeler_config(args: LabelArgs) -> LabelerConfig:
     """The server config of the command line, refusing an unsafe one."""
-    if not args.recordings_folder.is_dir():
+    if not _is_folder(args.recordings_folder):
         raise UsageError(f"{args.recordings_folder}: not a folder")
     if not is_loopback(args.host) and not args.allow_remote:
         raise UsageError(f"--host {args.host}: binding off loopback needs --allow-remote")
     if not is_loopback(args.host) and (args.token is None or len(args.token) < MIN_TOKEN_CHARS):
         raise UsageError(f"--host {args.host}: needs --token of at least {MIN_TOKEN_CHARS} chars")
+    if args.token is not None and (problem := token_problem(args.token)) is not None:
+        raise UsageError(f"--token: {problem}")
+    public_hosts = tuple(args.public_host or ())
+    for name in public_hosts:
+        if (problem := host_name_problem(name)) is not None:
+            raise UsageError(f"--public-host: {problem}")
     return LabelerConfig(
         args.recordings_folder,
         args.host,
         args.port,
         args.token,
         preannotate_on_open=not args.no_preannotate,
+        public_hosts=public_hosts,
     )
+
+
+def _is_folder(path: Path) -> bool:
+    try:
+        return path.is_dir()
+    except OSError:  # a name too long for the file system
+        return False
 
 
 def serve(config: LabelerConfig) -> None:
     """Run the server until interrupted."""
-    query = "" if config.token is None else f"?token={config.token}"
-    print(f"avil labeler: http://{config.host}:{config.port}/{query}", flush=True)
+    print(f"avil labeler: {config.page_url}", flush=True)
     uvicorn.run(create_app(config), host=config.host, port=config.port, log_level="warning")
 
 
@@ -89,7 +113,7 @@ def run_export(config: LabelerConfig, export_format: ExportFormat, verified_only
 
 def run_import(config: LabelerConfig, voc_folder: Path) -> None:
     """Import a LabelImg folder, all or nothing: each problem is printed, then a UsageError."""
-    if not voc_folder.is_dir():
+    if not _is_folder(voc_folder):
         raise UsageError(f"{voc_folder}: not a folder")
     documents = read_voc_folder(voc_folder)
     with SqliteLabelStore(config.database) as store:
@@ -114,6 +138,12 @@ def parse_args(argv: list[str] | None = None) -> LabelArgs:
     parser.add_argument("--port", type=int, default=8765)
     parser.add_argument("--allow-remote", action="store_true", help="allow a non-loopback host")
     parser.add_argument("--token", help="token every request must carry (needed off loopback)")
+    parser.add_argument(
+        "--public-host",
+        action="append",
+        metavar="NAME",
+        help="a name or address the server is reached by, allowed in Host (repeatable)",
+    )
     parser.add_argument(
         "--no-preannotate",
         action="store_true",

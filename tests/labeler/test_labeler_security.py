@@ -187,6 +187,10 @@ def test_a_token_is_required_from_every_request_when_set(folder: Path) -> None:
         (["--host", "0.0.0.0", "--allow-remote"], "needs --token"),
         (["--host", "0.0.0.0", "--allow-remote", "--token", "short"], "needs --token"),
         (["--host", "192.168.1.5", "--token", "x" * 20], "needs --allow-remote"),
+        (["--host", "0.0.0.0", "--allow-remote", "--token", "é" * 20], "--token: the token"),
+        (["--token", "x" * 10 + "; Path=/"], "--token: the token takes"),
+        (["--public-host", "lab.example:80"], "is not a host name"),
+        (["--public-host", "lab_example"], "is not a host name"),
     ],
 )
 def test_binding_off_loopback_takes_a_flag_and_a_token(
