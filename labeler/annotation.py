@@ -11,6 +11,7 @@ from collector.recording.types import BoxPx
 
 DEFAULT_CLASS = "bowl"
 MAX_CLASS_NAME_CHARS = 64
+MAX_BOXES_PER_FRAME = 100  # what one frame holds, from a save or an import
 _CONTROL_CHARS = re.compile(r"[\x00-\x1f\x7f]")
 
 

@@ -1,18 +1,25 @@
-"""Request bodies of the labeler API, with their limits (unknown fields are refused)."""
+"""Request bodies of the labeler API, with their limits. Fields are strict: a number is a
+JSON number (finite), a flag `true` or `false`, a text a JSON string; `"yes"`, `1` for a
+flag or `"3"` for a number are refused, as are unknown fields. Enumerations take their
+values' strings."""
 
 from __future__ import annotations
 
 from pydantic import BaseModel, ConfigDict, Field
 
 from collector.recording.types import BoxPx
-from labeler.annotation import BoxSource, LabeledBox, box_problem
+from labeler.annotation import (
+    MAX_BOXES_PER_FRAME,
+    MAX_CLASS_NAME_CHARS,
+    BoxSource,
+    LabeledBox,
+    box_problem,
+)
 from labeler.export import ExportFormat
-
-MAX_BOXES_PER_FRAME = 100
 
 
 class _Body(BaseModel):
-    model_config = ConfigDict(extra="forbid")
+    model_config = ConfigDict(extra="forbid", strict=True, allow_inf_nan=False)
 
 
 class EmptyBody(_Body):
@@ -24,8 +31,8 @@ class BoxBody(_Body):
     y_min: float
     x_max: float
     y_max: float
-    class_name: str = Field(max_length=64)
-    source: BoxSource
+    class_name: str = Field(max_length=MAX_CLASS_NAME_CHARS)
+    source: BoxSource = Field(strict=False)  # the value's string, as JSON carries it
 
     def labeled(self) -> LabeledBox:
         box = BoxPx(self.x_min, self.y_min, self.x_max, self.y_max)
@@ -66,7 +73,7 @@ class RecoverBody(_Body):
 
 
 class ExportBody(_Body):
-    format: ExportFormat
+    format: ExportFormat = Field(strict=False)
     verified_only: bool = False
 
 

@@ -11,6 +11,7 @@ from collections.abc import AsyncIterator
 from contextlib import asynccontextmanager
 
 from fastapi import FastAPI, Request
+from fastapi.exceptions import RequestValidationError
 from fastapi.responses import JSONResponse
 
 from labeler.config import LabelerConfig
@@ -55,9 +56,30 @@ def create_app(config: LabelerConfig, store: LabelStore | None = None) -> FastAP
     for concern in (recordings, frames, labels, exchange):
         app.include_router(concern.router)
     app.add_exception_handler(VersionConflict, _version_conflict)
+    app.add_exception_handler(RequestValidationError, _invalid_request)
     return app
 
 
 async def _version_conflict(_request: Request, error: VersionConflict) -> JSONResponse:
     """409 with the frame's current annotation, so the page can show what changed."""
     return uncached_json({"detail": str(error), "current": error.current.to_dict()}, 409)
+
+
+_MAX_LISTED_ERRORS = 5
+
+
+async def _invalid_request(_request: Request, error: RequestValidationError) -> JSONResponse:
+    """422 with one line naming each bad field and what it should be. The bad values are not
+    echoed: they may be what JSON cannot carry back (NaN, lone surrogates)."""
+    errors = error.errors()
+    lines = [f"{_field(e['loc'])}: {e['msg']}" for e in errors[:_MAX_LISTED_ERRORS]]
+    if len(errors) > _MAX_LISTED_ERRORS:
+        lines.append(f"and {len(errors) - _MAX_LISTED_ERRORS} more")
+    return uncached_json({"detail": "; ".join(lines)}, 422)
+
+
+def _field(location: tuple[int | str, ...]) -> str:
+    """`body.boxes.0.x_min`; a key that is not a plain name as its repr."""
+    return ".".join(
+        part if isinstance(part, str) and part.isidentifier() else repr(part) for part in location
+    )

@@ -35,6 +35,7 @@ from labeler.config import (
 from labeler.export import ExportFormat, export_labels
 from labeler.frame_source import FrameSource
 from labeler.sqlite_store import SqliteLabelStore
+from labeler.voc import VocError
 from labeler.voc_import import import_voc, read_voc_folder
 
 
@@ -115,7 +116,10 @@ def run_import(config: LabelerConfig, voc_folder: Path) -> None:
     """Import a LabelImg folder, all or nothing: each problem is printed, then a UsageError."""
     if not _is_folder(voc_folder):
         raise UsageError(f"{voc_folder}: not a folder")
-    documents = read_voc_folder(voc_folder)
+    try:
+        documents = read_voc_folder(voc_folder)
+    except VocError as error:
+        raise UsageError(f"nothing imported: {error}") from None
     with SqliteLabelStore(config.database) as store:
         frames = FrameSource()
         try:

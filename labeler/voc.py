@@ -9,6 +9,7 @@ max exclusive) is written xmin = x_min + 1, xmax = x_max, rounded to whole pixel
 
 from __future__ import annotations
 
+import math
 import xml.etree.ElementTree as ElementTree
 from dataclasses import dataclass
 
@@ -70,14 +71,22 @@ def voc_xml(annotation: VocAnnotation, folder_name: str, image_path: str) -> byt
     return ElementTree.tostring(root, encoding="utf-8")
 
 
-def parse_voc(xml_text: str | bytes) -> VocAnnotation:
-    """Read one VOC document (entity expansion and external references are refused)."""
+def parse_voc(xml: str | bytes) -> VocAnnotation:
+    """Read one VOC document: text, or the bytes of a file in the encoding its XML
+    declaration names (UTF-8 without one; UTF-16 with a byte order mark). Entity expansion
+    and external references are refused."""
     try:
-        root = SafeElementTree.fromstring(xml_text)
+        root = SafeElementTree.fromstring(xml)
     except ElementTree.ParseError as error:
         raise VocError(f"not well-formed XML: {error}") from error
     except DefusedXmlException as error:
         raise VocError(f"XML with entity declarations or external references: {error}") from error
+    except UnicodeEncodeError as error:  # text with lone surrogates
+        raise VocError(f"text that is not valid Unicode: {error.reason}") from error
+    except LookupError as error:
+        raise VocError(f"XML declaring an unknown encoding: {error}") from error
+    except ValueError as error:  # expat reads no multi-byte encoding but UTF-8 and UTF-16
+        raise VocError(f"XML in an encoding the parser cannot read: {error}") from error
     if root.tag != "annotation":
         raise VocError(f"root element is <{root.tag}>, not <annotation>")
     objects = []
@@ -113,6 +122,9 @@ def _text(parent: ElementTree.Element, path: str) -> str:
 def _number(parent: ElementTree.Element, path: str) -> float:
     text = _text(parent, path)
     try:
-        return float(text)
+        number = float(text)
     except ValueError as error:
-        raise VocError(f"<{path}> is not a number: {text!r}") from error
+        raise VocError(f"<{path}> is not a number: {text[:40]!r}") from error
+    if not math.isfinite(number):
+        raise VocError(f"<{path}> is not a finite number: {text[:40]!r}")
+    return number

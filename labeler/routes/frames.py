@@ -19,11 +19,10 @@ _FRAME_CACHE = {"Cache-Control": "private, max-age=86400"}
 
 @router.get("/api/recordings/{name:path}/frames/{index}.jpg")
 def frame_jpeg(name: str, index: int, state: LabelerDep) -> Response:
-    _name, path = state.resolve(name)
+    name, path = state.resolve(name)
+    state.frame_shape(name, path, index)
     try:
         jpeg = state.frame_source.frame_jpeg(path, index)
-    except IndexError as error:
-        raise HTTPException(404, str(error)) from error
     except RecordingError as error:
         raise HTTPException(422, error.problem) from error
     return Response(jpeg, media_type="image/jpeg", headers=_FRAME_CACHE)
@@ -33,9 +32,7 @@ def frame_jpeg(name: str, index: int, state: LabelerDep) -> Response:
 def frame_mask(name: str, index: int, state: LabelerDep) -> Response:
     """255 inside the frame's saved boxes (every class), 0 elsewhere."""
     name, path = state.resolve(name)
-    shape = state.shape(path)
-    if not 0 <= index < shape.frame_count:
-        raise HTTPException(404, f"{name} has no frame {index}")
+    shape = state.frame_shape(name, path, index)
     boxes = [labeled.box for labeled in state.store.get(name, index).boxes]
     _ok, png = cv2.imencode(".png", box_mask(boxes, shape.width_px, shape.height_px) * 255)
     return Response(png.tobytes(), media_type="image/png", headers=NO_STORE)

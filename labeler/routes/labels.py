@@ -20,9 +20,7 @@ router = APIRouter()
 @router.put("/api/recordings/{name:path}/frames/{index}")
 def save_frame(name: str, index: int, body: FrameSaveBody, state: LabelerDep) -> JSONResponse:
     name, path = state.resolve(name)
-    shape = state.shape(path)
-    if not 0 <= index < shape.frame_count:
-        raise HTTPException(404, f"{name} has no frame {index}")
+    shape = state.frame_shape(name, path, index)
     problems = body.problems(shape.width_px, shape.height_px, state.store.classes())
     if problems:
         raise HTTPException(422, "; ".join(problems))

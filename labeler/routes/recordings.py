@@ -8,11 +8,10 @@ from dataclasses import asdict
 from fastapi import APIRouter, HTTPException
 from fastapi.responses import JSONResponse
 
-from collector.recording.catalog import list_recordings
-from collector.recording.recovery import looks_recoverable, recover_damaged
+from collector.recording.recovery import recover_damaged
 from collector.recording.types import RecordingError
 from labeler.api_models import RecoverBody
-from labeler.recording_paths import recording_id
+from labeler.recording_listing import list_folder
 from labeler.routes.responses import uncached_json
 from labeler.routes.state import LabelerDep
 
@@ -21,26 +20,29 @@ router = APIRouter()
 
 @router.get("/api/recordings")
 def recordings(state: LabelerDep) -> JSONResponse:
-    folder = state.recordings_folder
-    listing = []
-    for entry in list_recordings(folder):
-        progress = state.store.progress(recording_id(folder, entry.path))
-        listing.append(
+    """Every `*.mcap` entry of the folder; one the labeler cannot read has its `problem`."""
+    rows = []
+    for entry in list_folder(state.recordings_folder):
+        listing = entry.listing
+        progress = state.store.progress(entry.recording or entry.name)
+        rows.append(
             {
-                "name": entry.path.relative_to(folder).as_posix(),
-                "bowl": entry.bowl,
-                "food": entry.food,
-                "position": entry.position,
-                "frame_count": entry.frame_count,
-                "duration_s": entry.duration_s,
-                "score": None if entry.outcome is None else entry.outcome.effective_score,
+                "name": entry.name,
+                "bowl": None if listing is None else listing.bowl,
+                "food": None if listing is None else listing.food,
+                "position": None if listing is None else listing.position,
+                "frame_count": 0 if listing is None else listing.frame_count,
+                "duration_s": 0.0 if listing is None else listing.duration_s,
+                "score": None
+                if listing is None or listing.outcome is None
+                else listing.outcome.effective_score,
                 "problem": entry.problem,
-                "recoverable": entry.problem is not None and looks_recoverable(entry.path),
-                "file_version": f"{entry.path.stat().st_mtime_ns}",
+                "recoverable": entry.recoverable,
+                "file_version": entry.file_version,
                 "progress": asdict(progress),
             }
         )
-    return uncached_json({"recordings": listing})
+    return uncached_json({"recordings": rows})
 
 
 @router.post("/api/recover")

@@ -40,13 +40,24 @@ class LabelerState:
         return recording_id(self.recordings_folder, path), path
 
     def shape(self, path: Path) -> RecordingShape:
-        """The frame count and image size of a recording; 422 for a file that does not read."""
+        """The frame count and image size of a recording; 422 for a file that does not read,
+        404 for one gone since it was resolved."""
         try:
             return self.frame_source.read(
                 path, lambda r: RecordingShape(len(r), r.camera.width_px, r.camera.height_px)
             )
         except RecordingError as error:
             raise HTTPException(422, error.problem) from error
+        except FileNotFoundError as error:
+            raise HTTPException(404, f"{path.name}: no such recording") from error
+
+    def frame_shape(self, name: str, path: Path, index: int) -> RecordingShape:
+        """`shape(path)`, and 404 when the recording has no frame `index` (negative ones
+        included: an index counts from the first frame only)."""
+        shape = self.shape(path)
+        if not 0 <= index < shape.frame_count:
+            raise HTTPException(404, f"{name} has no frame {index}")
+        return shape
 
 
 def labeler_state(request: Request) -> LabelerState:

@@ -122,7 +122,7 @@ def test_voc_import_round_trips_an_export(folder: Path, tmp_path: Path) -> None:
     default_db_path(folder).unlink()
     with labeler_client(folder) as client:
         client.put("/api/classes", json={"classes": ["bowl", "cup"]})
-        documents = [{"name": d.name, "xml": d.xml} for d in read_voc_folder(out)]
+        documents = [{"name": d.name, "xml": d.xml.decode()} for d in read_voc_folder(out)]
         response = client.post("/api/import/voc", json={"documents": documents})
         assert response.json() == {"imported_frames": 4, "problems": []}
         after = client.get(f"{EP}/annotations").json()["frames"]

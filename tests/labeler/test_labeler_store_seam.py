@@ -119,9 +119,8 @@ def test_labeling_a_recording_answers_the_same_over_any_label_store(
 
         exported = client.post("/api/export", json={"format": "voc", "verified_only": True})
         assert exported.json()["frame_count"] == 4 and exported.json()["box_count"] == 4
-        documents = [
-            {"name": d.name, "xml": d.xml} for d in read_voc_folder(Path(exported.json()["folder"]))
-        ]
+        exported_files = read_voc_folder(Path(exported.json()["folder"]))
+        documents = [{"name": d.name, "xml": d.xml.decode()} for d in exported_files]
         imported = client.post("/api/import/voc", json={"documents": documents})
         assert imported.json() == {"imported_frames": 4, "problems": []}
         frames = client.get(f"{EP}/annotations").json()["frames"]
