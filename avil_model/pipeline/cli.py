@@ -1,7 +1,8 @@
 """`avil-pipeline`: expert demos → verified masks → two-stage training → evaluation report.
 
 avil-pipeline --output pipeline                              # the paper's setup
-avil-pipeline --output quick --episodes 6 --labeled-frames 300 --epochs 5 --trials 1
+avil-pipeline --output quick --episodes 6 --labeled-frames 300 --epochs 5 --trials 1 \\
+    --bowl TG --no-distractor-test                          # a five-minute tour
 """
 
 from __future__ import annotations
@@ -15,6 +16,7 @@ from avil_model.config import TrainConfig
 from avil_model.errors import TrainingDiverged, TrainingInputError
 from avil_model.evaluation.grid import GridSpec
 from avil_model.pipeline.pipeline import PipelineConfig, run_pipeline
+from collector.recording import contract
 
 EXIT_BAD_INPUT = 2
 
@@ -22,30 +24,93 @@ EXIT_BAD_INPUT = 2
 def parse_config(argv: Sequence[str] | None = None) -> PipelineConfig:
     defaults = PipelineConfig()
     train_defaults = TrainConfig(recordings=Path())
-    parser = argparse.ArgumentParser(prog="avil-pipeline", description=__doc__.split("\n")[0])
-    parser.add_argument("--output", type=Path, default=defaults.output)
-    parser.add_argument("--episodes", type=int, default=defaults.episodes)
-    parser.add_argument("--labeled-frames", type=int, default=defaults.labeled_frames)
-    parser.add_argument("--epochs", type=int, help="epochs of both training stages")
-    parser.add_argument("--trials", type=int, default=GridSpec.trials)
-    parser.add_argument("--workers", type=int, default=defaults.workers)
-    parser.add_argument("--device", default=train_defaults.device)
-    parser.add_argument("--threads", type=int, help="torch CPU threads for training")
-    parser.add_argument("--seed", type=int, default=defaults.seed)
+    parser = argparse.ArgumentParser(
+        prog="avil-pipeline",
+        description=__doc__.split("\n")[0],
+    )
+    parser.add_argument(
+        "--output",
+        type=Path,
+        default=defaults.output,
+        help="folder every step writes into (default: %(default)s)",
+    )
+    parser.add_argument(
+        "--episodes",
+        type=int,
+        default=defaults.episodes,
+        help="scripted-expert demos (TG bowl, granular food, P1-P3) (default: %(default)s)",
+    )
+    parser.add_argument(
+        "--labeled-frames",
+        type=int,
+        default=defaults.labeled_frames,
+        help="frames pre-annotated and verified, spread over the demos (default: %(default)s)",
+    )
+    parser.add_argument(
+        "--epochs",
+        type=int,
+        default=train_defaults.stage1_epochs,
+        help="epochs of each training stage (default: %(default)s)",
+    )
+    parser.add_argument(
+        "--trials",
+        type=int,
+        default=GridSpec.trials,
+        help="evaluation trials per condition (default: %(default)s)",
+    )
+    for name in contract.CONDITION_KEYS:
+        parser.add_argument(
+            f"--{name}",
+            action="append",
+            default=[],
+            help=f"evaluate on this {name} only (repeatable; default: every {name})",
+        )
+    parser.add_argument(
+        "--no-distractor-test",
+        action="store_true",
+        help="skip the distractor test (TG at P1, each food, without and with distractors)",
+    )
+    parser.add_argument(
+        "--workers",
+        type=int,
+        default=defaults.workers,
+        help="evaluation worker processes (default: %(default)s)",
+    )
+    parser.add_argument(
+        "--device",
+        default=train_defaults.device,
+        help="torch device for training (default: %(default)s)",
+    )
+    parser.add_argument(
+        "--threads",
+        type=int,
+        help="torch CPU threads for training (default: chosen from the cores and the load)",
+    )
+    parser.add_argument(
+        "--seed",
+        type=int,
+        default=defaults.seed,
+        help="seed of the demos, training and trials (default: %(default)s)",
+    )
     args = parser.parse_args(argv)
-    epochs = args.epochs or train_defaults.stage1_epochs
     return PipelineConfig(
         output=args.output,
         episodes=args.episodes,
         labeled_frames=args.labeled_frames,
         train=TrainConfig(
             recordings=Path(),
-            stage1_epochs=epochs,
-            stage2_epochs=epochs,
+            stage1_epochs=args.epochs,
+            stage2_epochs=args.epochs,
             device=args.device,
             threads=args.threads,
         ),
-        grid=GridSpec(trials=args.trials),
+        grid=GridSpec(
+            bowls=tuple(args.bowl),
+            foods=tuple(args.food),
+            positions=tuple(args.position),
+            trials=args.trials,
+            distractor_test=not args.no_distractor_test,
+        ),
         workers=args.workers,
         seed=args.seed,
     )

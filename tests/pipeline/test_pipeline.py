@@ -8,6 +8,7 @@ from pathlib import Path
 from avil_model.config import NetworkConfig, TrainConfig
 from avil_model.evaluation.grid import GridSpec
 from avil_model.evaluation.rollout import RolloutConfig
+from avil_model.pipeline import cli
 from avil_model.pipeline.pipeline import PipelineConfig, run_pipeline
 from avil_model.training.trained_conditions import trained_conditions
 
@@ -60,3 +61,19 @@ def test_tiny_pipeline_trains_and_scores_avil_against_the_baseline(tmp_path: Pat
     assert zero_shot == {"TG": False, "PS": True}
     markdown = (config.output / "pipeline.md").read_text()
     assert "| expert demos |" in markdown and "PS (zero-shot)" in markdown
+
+
+def test_the_cli_evaluates_a_part_of_the_grid_and_refuses_an_unknown_name(
+    tmp_path: Path, capsys
+) -> None:
+    config = cli.parse_config(
+        ["--output", str(tmp_path), "--bowl", "TG", "--food", "liquid", "--no-distractor-test"]
+    )
+    assert config.grid.bowls == ("TG",) and config.grid.foods == ("liquid",)
+    assert config.grid.positions == () and config.grid.distractor_test is False
+    assert config.train.stage1_epochs == config.train.stage2_epochs == 200
+
+    assert cli.main(["--output", str(tmp_path / "run"), "--bowl", "XX"]) == cli.EXIT_BAD_INPUT
+    error = capsys.readouterr().err.strip()
+    assert error.startswith("avil-pipeline: ") and "XX" in error and "\n" not in error
+    assert not (tmp_path / "run").exists()
