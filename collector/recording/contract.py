@@ -94,7 +94,8 @@ KEY_CAMERA_HZ = "camera_hz"
 KEY_CONTROL_HZ = "control_hz"
 
 METADATA_OUTCOME = "avil.outcome"
-"""Written at a clean close only; a recovered file lacks it."""
+"""Written at a clean close only: a file recovered from a partial one lacks it, one recovered
+from a damaged recording keeps it (its frame count is then the writer's, lost frames included)."""
 KEY_END_STATUS = "end_status"  # one of END_STATUSES
 KEY_FRAME_COUNT = "frame_count"
 KEY_SCORE = "score"  # the automatic success score (1 / 0.7 / 0); absent when unknown
@@ -108,6 +109,22 @@ METADATA_RECOVERY = "avil.recovery"
 KEY_RECOVERED = "recovered"  # "true"
 KEY_SOURCE_FILE = "source_file"  # the partial file's name
 KEY_RECOVERED_AT_UTC = "recovered_at_utc"  # ISO 8601
+# The frames the recovery knows were written but could not keep (a damaged or cut-off chunk):
+# those before its last recovered frame, and after it up to the writer's count when the file
+# has one (a partial file's frames after a crash are not known). By frame index, as in
+# `frame_index_at`; the ranges as `collector.recording.frame_ranges` writes them ("140-146,200").
+KEY_FRAMES_LOST = "frames_lost"
+KEY_LOST_FRAME_RANGES = "lost_frame_ranges"
+
+METADATA_NAMES: tuple[str, ...] = (
+    METADATA_RECORDING,
+    METADATA_SCENE_CONFIG,
+    METADATA_CAMERA,
+    METADATA_RATES,
+    METADATA_OUTCOME,
+    METADATA_RECOVERY,
+)
+"""Every metadata record a recording may hold."""
 
 # Files.
 RECORDING_SUFFIX = ".mcap"
@@ -143,3 +160,9 @@ def episode_name(path: Path) -> str:
 def frame_log_time_ns(log_time_start_ns: int, frame_index: int, camera_hz: float) -> int:
     """The log time of camera frame `frame_index`: exact simulation time, never wall clock."""
     return log_time_start_ns + round(frame_index * 1e9 / camera_hz)
+
+
+def frame_index_at(log_time_start_ns: int, log_time_ns: int, camera_hz: float) -> int:
+    """The frame index whose exact log time is nearest `log_time_ns`: the inverse of
+    `frame_log_time_ns`."""
+    return round((log_time_ns - log_time_start_ns) * camera_hz / 1e9)

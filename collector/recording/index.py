@@ -26,7 +26,10 @@ from mcap.summary import Summary
 from mcap.well_known import MessageEncoding, SchemaEncoding
 
 from collector.recording import codecs, contract
+from collector.recording.integrity import read_footer, summary_crc_matches
 from collector.recording.types import RecordingError
+
+_MAX_LOG_TIME_NS = np.iinfo(np.int64).max  # frame times are kept as int64
 
 
 @dataclass(frozen=True)
@@ -51,13 +54,18 @@ def open_seeking_reader(stream: IO[bytes], path: Path) -> tuple[SeekingReader, S
         raise RecordingError(path, "not an MCAP file (too short)") from error
     try:
         summary = reader.get_summary()
-    except (McapError, struct.error, ValueError, OSError) as error:
+    except (McapError, struct.error, ValueError, OverflowError, OSError) as error:
         hint = " (run `avil-recordings recover`)" if contract.is_partial(path) else ""
         raise RecordingError(
             path, f"truncated or never closed: no valid MCAP footer or summary{hint}"
         ) from error
     if summary is None:
         raise RecordingError(path, "MCAP file has no summary section to index")
+    footer = read_footer(stream)
+    if footer is None or not summary_crc_matches(stream, footer):
+        raise RecordingError(
+            path, "damaged: the summary section fails its CRC (run `avil-recordings recover`)"
+        )
     return reader, summary
 
 
@@ -131,7 +139,10 @@ def _message_times_by_channel(
             raise RecordingError(path, "truncated: a message index lies past the end of the file")
         for index in _message_indexes(block, path):
             if index.channel_id in times:
-                times[index.channel_id].extend(log_time for log_time, _ in index.records)
+                log_times = [log_time for log_time, _ in index.records]
+                if log_times and max(log_times) > _MAX_LOG_TIME_NS:
+                    raise RecordingError(path, "corrupt message index (a log time past 2^63 ns)")
+                times[index.channel_id].extend(log_times)
     return times
 
 

@@ -28,8 +28,10 @@ import numpy as np
 from google.protobuf.message import DecodeError
 from mcap.exceptions import McapError
 
-from collector.recording import codecs, messages
+from collector.recording import codecs, contract, messages
+from collector.recording.frame_ranges import ranges_of
 from collector.recording.index import FrameIndex, build_frame_index, open_seeking_reader
+from collector.recording.integrity import ChunkCheck, damaged_chunks
 from collector.recording.metadata import RecordingMetadata, parse_metadata
 from collector.recording.types import (
     BoxPx,
@@ -40,8 +42,9 @@ from collector.recording.types import (
 )
 
 _Result = TypeVar("_Result")
-_MCAP_READ_ERRORS = (McapError, struct.error, ValueError, EOFError)
-"""What the mcap library raises on corrupt data (CRC mismatches are ValueErrors)."""
+_MCAP_READ_ERRORS = (McapError, struct.error, ValueError, OverflowError, EOFError)
+"""What the mcap library raises on corrupt data (CRC mismatches are ValueErrors, lengths past
+any buffer OverflowErrors)."""
 
 
 @dataclass(frozen=True)
@@ -82,6 +85,14 @@ class Recording:
             self._index: FrameIndex = self._guard(
                 lambda: build_frame_index(self._file, summary, path)
             )
+            first_ns, start_ns = (
+                int(self._index.frame_times_ns[0]),
+                self.metadata.info.log_time_start_ns,
+            )
+            if first_ns < start_ns:
+                raise RecordingError(
+                    path, f"a frame at log time {first_ns} ns precedes log_time_start_ns {start_ns}"
+                )
         except BaseException:
             self._file.close()
             raise
@@ -115,6 +126,29 @@ class Recording:
         summary = self._index.summary
         counts = {} if summary.statistics is None else summary.statistics.channel_message_counts
         return {channel.topic: counts.get(channel.id, 0) for channel in summary.channels.values()}
+
+    def frame_number(self, index: int) -> int:
+        """The writer's frame index of frame `index`, from its exact log time: equal to
+        `index` unless frames were lost (`metadata.recovery`)."""
+        info = self.metadata.info
+        return contract.frame_index_at(
+            info.log_time_start_ns, self.timestamp_ns(index), info.camera_hz
+        )
+
+    def check_chunks(self) -> ChunkCheck:
+        """Read every chunk and compare it with its CRC (`collector.recording.integrity`);
+        the damaged frames are named by their writer's frame index (`frame_number`)."""
+        summary = self._index.summary
+        damaged = self._guard(lambda: damaged_chunks(self._file, summary.chunk_indexes))
+        times_ns = self._index.frame_times_ns
+        frame_numbers = (
+            self.frame_number(int(position))
+            for chunk in damaged
+            for position in np.flatnonzero(
+                (times_ns >= chunk.message_start_time_ns) & (times_ns <= chunk.message_end_time_ns)
+            )
+        )
+        return ChunkCheck(self.path, len(summary.chunk_indexes), damaged, ranges_of(frame_numbers))
 
     def __len__(self) -> int:
         return int(self._index.frame_times_ns.size)

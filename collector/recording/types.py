@@ -14,9 +14,11 @@ import numpy as np
 
 
 class RecordingError(ValueError):
-    """A file that is not a readable avil recording; the message names the file and why."""
+    """A file that is not a readable avil recording; the message names the file and why, in
+    one line (line breaks that a damaged file's text brings in are shown as spaces)."""
 
     def __init__(self, path: Path | str, problem: str) -> None:
+        problem = " ".join(problem.splitlines())
         super().__init__(f"{path}: {problem}")
         self.path = Path(path)
         self.problem = problem
