@@ -1,11 +1,20 @@
-"""Synthetic episodes for the recording tests: frames and ground truth made up from the index."""
+"""Synthetic episodes for the recording tests: frames and ground truth made up from the index,
+and the layout of a written file that damage tests compare recovery with."""
 
 from __future__ import annotations
 
+import io
+import struct
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 import numpy as np
+from mcap.exceptions import EndOfFile
+from mcap.opcode import Opcode
+from mcap.records import Channel, Chunk, Message, Metadata
+from mcap.stream_reader import StreamReader, breakup_chunk
+from mcap.writer import MCAP0_MAGIC
 from mcap.writer import Writer as McapWriter
 from mcap_protobuf.schema import register_schema
 
@@ -93,13 +102,15 @@ def write_raw_mcap(
     skip: frozenset[tuple[str, int]] = frozenset(),
     time_offsets_ns: dict[int, int] | None = None,
     metadata_overrides: dict[str, dict[str, str]] | None = None,
+    extra_metadata: dict[str, dict[str, str]] | None = None,
     foreign_schema_topic: str | None = None,
     topics: tuple[str, ...] = tuple(codecs.CODEC_BY_TOPIC),
 ) -> Path:
     """An MCAP file written without EpisodeWriter, to break the contract on purpose: only
     `topics` get channels, `skip` leaves out (topic, frame) messages, `time_offsets_ns`
     shifts frames off the cadence, `metadata_overrides` replaces keys of the metadata
-    records, `foreign_schema_topic` gets a ROS 2 schema instead of ours."""
+    records, `extra_metadata` adds records, `foreign_schema_topic` gets a ROS 2 schema instead
+    of ours."""
     info = EpisodeInfo(
         operator="test",
         scene_config=SCENE.to_dict(),
@@ -127,6 +138,8 @@ def write_raw_mcap(
             )
         for name, record in start_records(info).items():
             writer.add_metadata(name, {**record, **(metadata_overrides or {}).get(name, {})})
+        for name, record in (extra_metadata or {}).items():
+            writer.add_metadata(name, record)
         for index in range(frame_count):
             log_time_ns = contract.frame_log_time_ns(LOG_TIME_START_NS, index, CAMERA_HZ)
             log_time_ns += (time_offsets_ns or {}).get(index, 0)
@@ -147,3 +160,137 @@ def _frame_messages(index: int, log_time_ns: int) -> dict[str, bytes]:
     return {
         codec.topic: codec.serialize(values[codec.name], log_time_ns) for codec in codecs.CODECS
     }
+
+
+@dataclass(frozen=True)
+class ChunkLayout:
+    """One chunk record of an undamaged file."""
+
+    start: int  # offset of its opcode
+    end: int  # offset past its last byte
+    records_start: int  # offset of its records: the bytes its CRC covers, for no compression
+    defines_channels: bool  # holds the channel records
+
+
+@dataclass(frozen=True)
+class RecordingLayout:
+    """Where everything lies in an undamaged recording, found by walking its records and
+    checked against the mcap library's own stream reader: the oracle that damage tests
+    compare recovery with."""
+
+    records: tuple[tuple[int, int, int], ...]  # (opcode, start, end) of every record
+    chunks: tuple[ChunkLayout, ...]
+    frame_chunks: dict[int, frozenset[int]]  # frame index -> the chunks its paired messages are in
+    frame_messages: dict[int, dict[str, bytes]]  # frame index -> paired topic -> message data
+    unprotected: tuple[tuple[int, int], ...]  # spans no CRC covers: the header and metadata
+    metadata_spans: dict[str, tuple[int, int]]  # metadata record name -> (start, end)
+    summary: tuple[int, int] | None  # the summary section, footer and magic of a finished file
+
+    def frames_in(self, chunk_numbers: set[int]) -> set[int]:
+        """The frames all of whose paired messages lie in those chunks."""
+        return {index for index, where in self.frame_chunks.items() if where <= chunk_numbers}
+
+    def chunks_within(self, end: int) -> set[int]:
+        """The chunks that lie wholly before offset `end`."""
+        return {number for number, chunk in enumerate(self.chunks) if chunk.end <= end}
+
+    def chunks_touching(self, offsets: list[int]) -> set[int]:
+        return {
+            number
+            for number, chunk in enumerate(self.chunks)
+            if any(chunk.start <= offset < chunk.end for offset in offsets)
+        }
+
+    def crc_covered_chunks_touching(self, offsets: list[int]) -> set[int]:
+        return {
+            number
+            for number, chunk in enumerate(self.chunks)
+            if any(chunk.records_start <= offset < chunk.end for offset in offsets)
+        }
+
+    def touches_unprotected(self, offsets: list[int]) -> bool:
+        return any(start <= offset < end for start, end in self.unprotected for offset in offsets)
+
+
+def recording_layout(data: bytes, frame_count: int) -> RecordingLayout:
+    """The layout of `data`, an undamaged recording (finished, or a crash's partial file) of
+    frames 0..frame_count-1 written by `write_episode`'s writer settings."""
+    walked = []
+    offset = 8
+    while offset + 9 <= len(data):
+        opcode, length = struct.unpack_from("<BQ", data, offset)
+        walked.append((opcode, offset, offset + 9 + length))
+        offset += 9 + length
+        if opcode == Opcode.FOOTER:
+            break
+    reader_records = []
+    try:
+        reader_records.extend(StreamReader(io.BytesIO(data), emit_chunks=True).records)
+    except EndOfFile:
+        assert not data.endswith(MCAP0_MAGIC)  # only a partial file ends without a footer
+    assert [type(record).__name__.upper() for record in reader_records] == [
+        Opcode(opcode).name.replace("_", "") for opcode, _, _ in walked
+    ]
+    index_by_time = {
+        contract.frame_log_time_ns(LOG_TIME_START_NS, index, CAMERA_HZ): index
+        for index in range(frame_count)
+    }
+    chunks, topics, frame_chunks, frame_messages = [], {}, {}, {}
+    for record, (_, start, end) in zip(reader_records, walked, strict=True):
+        if not isinstance(record, Chunk):
+            continue
+        number = len(chunks)
+        inner = breakup_chunk(record, validate_crc=True)
+        topics.update({r.id: r.topic for r in inner if isinstance(r, Channel)})
+        records_start = end - len(record.data)
+        chunks.append(
+            ChunkLayout(start, end, records_start, any(isinstance(r, Channel) for r in inner))
+        )
+        for message in (r for r in inner if isinstance(r, Message)):
+            topic = topics[message.channel_id]
+            if (
+                topic in codecs.CODEC_BY_TOPIC
+                and codecs.CODEC_BY_TOPIC[topic] in codecs.FRAME_CODECS
+            ):
+                index = index_by_time[message.log_time]
+                frame_chunks[index] = frame_chunks.get(index, frozenset()) | {number}
+                frame_messages.setdefault(index, {})[topic] = message.data
+    paired = {codec.topic for codec in codecs.frame_codecs(topics.values())}
+    complete = {index for index, messages in frame_messages.items() if messages.keys() == paired}
+    unprotected = tuple(
+        (start, end) for opcode, start, end in walked if opcode in (Opcode.HEADER, Opcode.METADATA)
+    )
+    metadata_spans = {
+        record.name: (start, end)
+        for record, (_, start, end) in zip(reader_records, walked, strict=True)
+        if isinstance(record, Metadata)
+    }
+    return RecordingLayout(
+        records=tuple(walked),
+        chunks=tuple(chunks),
+        frame_chunks={index: frame_chunks[index] for index in complete},
+        frame_messages={index: frame_messages[index] for index in complete},
+        unprotected=((0, 8), *unprotected),
+        metadata_spans=metadata_spans,
+        summary=next(
+            ((end, len(data)) for opcode, _, end in walked if opcode == Opcode.DATA_END), None
+        ),
+    )
+
+
+def flipped(data: bytes, flips: list[tuple[int, int]]) -> bytes:
+    """`data` with the byte at each offset XORed with its (non-zero) mask."""
+    damaged = bytearray(data)
+    for offset, mask in flips:
+        damaged[offset] ^= mask
+    return bytes(damaged)
+
+
+def without_chunks(data: bytes, layout: RecordingLayout, dropped: set[int]) -> bytes:
+    """`data` with the chunk records numbered `dropped` cut out (their message indexes stay)."""
+    kept, offset = [], 0
+    for number in sorted(dropped):
+        chunk = layout.chunks[number]
+        kept.append(data[offset : chunk.start])
+        offset = chunk.end
+    return b"".join([*kept, data[offset:]])

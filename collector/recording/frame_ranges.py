@@ -68,8 +68,8 @@ def parse_ranges(text: str) -> tuple[FrameRange, ...]:
     ranges."""
     ranges: list[FrameRange] = []
     for part in text.split(",") if text else []:
-        first, _, last = part.partition("-")
-        frame_range = FrameRange(_index(first, text), _index(last or first, text))
+        first, dash, last = part.partition("-")
+        frame_range = FrameRange(_index(first, text), _index(last if dash else first, text))
         if ranges and frame_range.first <= ranges[-1].last + 1:
             raise ValueError(f"frame ranges {text!r} are not sorted and disjoint")
         ranges.append(frame_range)

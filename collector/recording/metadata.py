@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import importlib.metadata
 import json
+import math
 from collections.abc import Mapping
 from dataclasses import dataclass
 from datetime import UTC, datetime
@@ -15,6 +16,7 @@ from pathlib import Path
 from typing import Any
 
 from collector.recording import contract as c
+from collector.recording.frame_ranges import FrameRange, format_ranges, parse_ranges
 from collector.recording.types import CameraIntrinsics, Outcome, RecordingError
 
 
@@ -34,14 +36,47 @@ class EpisodeInfo:
 
 
 @dataclass(frozen=True)
+class RecoveryInfo:
+    """What the `METADATA_RECOVERY` record of a file rebuilt by recovery says."""
+
+    source_file: str  # the name of the file it was recovered from
+    recovered_at_utc: str  # ISO 8601
+    # The frames known lost (contract.KEY_LOST_FRAME_RANGES); None in a file recovered by an
+    # avil that did not record them.
+    lost_frame_ranges: tuple[FrameRange, ...] | None
+
+    @property
+    def frames_lost(self) -> int | None:
+        if self.lost_frame_ranges is None:
+            return None
+        return sum(len(frame_range) for frame_range in self.lost_frame_ranges)
+
+    def describe(self) -> str:
+        """One line for listings: `recovered, 7 frames lost (140-146)`."""
+        lost = self.frames_lost
+        if lost is None:
+            return "recovered"
+        if lost == 0:
+            return "recovered, no frame lost"
+        noun = "frame" if lost == 1 else "frames"
+        return f"recovered, {lost} {noun} lost ({format_ranges(self.lost_frame_ranges or ())})"
+
+
+@dataclass(frozen=True)
 class RecordingMetadata:
     """Everything the metadata records of a recording say."""
 
     info: EpisodeInfo
-    end_status: str | None  # one of contract.END_STATUSES; None when the file was recovered
-    recorded_frame_count: int | None  # as the writer counted at close; None when recovered
-    outcome: Outcome | None  # None when not scored, interrupted, or recovered
-    recovered: bool
+    end_status: str | None  # one of contract.END_STATUSES; None when recovered from a partial
+    # As the writer counted at close (lost frames included in a recovered file); None when
+    # recovered from a partial file.
+    recorded_frame_count: int | None
+    outcome: Outcome | None  # None when not scored, interrupted, or recovered from a partial
+    recovery: RecoveryInfo | None  # None unless the file was rebuilt by recovery
+
+    @property
+    def recovered(self) -> bool:
+        return self.recovery is not None
 
 
 def software_version() -> str:
@@ -96,12 +131,14 @@ def outcome_record(end_status: str, frame_count: int, outcome: Outcome | None) -
     return record
 
 
-def recovery_record(source_file: str) -> dict[str, str]:
-    """The `METADATA_RECOVERY` record of a file rebuilt from a partial one."""
+def recovery_record(source_file: str, lost_frame_ranges: tuple[FrameRange, ...]) -> dict[str, str]:
+    """The `METADATA_RECOVERY` record of a file rebuilt from `source_file`."""
     return {
         c.KEY_RECOVERED: "true",
         c.KEY_SOURCE_FILE: source_file,
         c.KEY_RECOVERED_AT_UTC: utc_now_iso(),
+        c.KEY_FRAMES_LOST: str(sum(len(frame_range) for frame_range in lost_frame_ranges)),
+        c.KEY_LOST_FRAME_RANGES: format_ranges(lost_frame_ranges),
     }
 
 
@@ -142,8 +179,17 @@ def parse_metadata(records: Mapping[str, Mapping[str, str]], path: Path) -> Reco
         software_version=field(c.METADATA_RECORDING, c.KEY_SOFTWARE_VERSION),
         format_version=version,
     )
-    if info.camera_hz <= 0:
-        raise RecordingError(path, f"camera_hz must be > 0, got {info.camera_hz}")
+    for key, value in ((c.KEY_CAMERA_HZ, info.camera_hz), (c.KEY_CONTROL_HZ, info.control_hz)):
+        if not (math.isfinite(value) and value > 0):
+            raise RecordingError(
+                path, f"metadata {c.METADATA_RATES}.{key} must be > 0, got {value}"
+            )
+    if camera.width_px <= 0 or camera.height_px <= 0:
+        raise RecordingError(
+            path, f"camera size {camera.width_px}x{camera.height_px} px must be positive"
+        )
+    if not all(map(math.isfinite, (camera.fx_px, camera.fy_px, camera.cx_px, camera.cy_px))):
+        raise RecordingError(path, f"metadata {c.METADATA_CAMERA} holds a non-finite intrinsic")
     end = records.get(c.METADATA_OUTCOME)
     end_status = None if end is None else field(c.METADATA_OUTCOME, c.KEY_END_STATUS)
     if end_status is not None and end_status not in c.END_STATUSES:
@@ -164,7 +210,28 @@ def parse_metadata(records: Mapping[str, Mapping[str, str]], path: Path) -> Reco
         if end is None
         else field(c.METADATA_OUTCOME, c.KEY_FRAME_COUNT, int),
         outcome=outcome,
-        recovered=records.get(c.METADATA_RECOVERY, {}).get(c.KEY_RECOVERED) == "true",
+        recovery=_recovery_info(records, path),
+    )
+
+
+def _recovery_info(records: Mapping[str, Mapping[str, str]], path: Path) -> RecoveryInfo | None:
+    record = records.get(c.METADATA_RECOVERY)
+    if record is None or record.get(c.KEY_RECOVERED) != "true":
+        return None
+    ranges = None
+    if c.KEY_LOST_FRAME_RANGES in record or c.KEY_FRAMES_LOST in record:
+        ranges = _field(records, c.METADATA_RECOVERY, c.KEY_LOST_FRAME_RANGES, parse_ranges, path)
+        frames_lost = _field(records, c.METADATA_RECOVERY, c.KEY_FRAMES_LOST, int, path)
+        if frames_lost != sum(len(frame_range) for frame_range in ranges):
+            raise RecordingError(
+                path,
+                f"metadata {c.METADATA_RECOVERY}.{c.KEY_FRAMES_LOST} = {frames_lost} does not "
+                f"count the frames of {c.KEY_LOST_FRAME_RANGES} = {format_ranges(ranges)!r}",
+            )
+    return RecoveryInfo(
+        source_file=_field(records, c.METADATA_RECOVERY, c.KEY_SOURCE_FILE, str, path),
+        recovered_at_utc=_field(records, c.METADATA_RECOVERY, c.KEY_RECOVERED_AT_UTC, str, path),
+        lost_frame_ranges=ranges,
     )
 
 
@@ -181,4 +248,14 @@ def _parse(parse: Any, value: str, record: str, key: str, path: Path) -> Any:
     try:
         return parse(value)
     except ValueError as error:
-        raise RecordingError(path, f"metadata {record}.{key} = {value!r} is malformed") from error
+        raise RecordingError(
+            path,
+            f"metadata {record}.{key if key.isidentifier() else _shown(key)} = {_shown(value)} "
+            "is malformed",
+        ) from error
+
+
+def _shown(text: str, limit: int = 60) -> str:
+    """`text` quoted for an error message, its escapes visible, cut after `limit` characters
+    (a damaged file's keys and values can be any bytes)."""
+    return repr(text) if len(text) <= limit else f"{text[:limit]!r}..."

@@ -2,15 +2,19 @@
 
 Beyond what opening a recording checks (MCAP structure, metadata, schemas, every required
 topic, one message per frame on each paired topic the file has: the required ones and the
-ground truth it was recorded with), verification reads every message: it decodes each one
-with the schema stored in the file through the official mcap protobuf decoder, checks the
-exact camera cadence (frame k at `contract.frame_log_time_ns`), publish time = log time =
-the message's own timestamp, the joint names and order, the calibration against the
-metadata, and that every frame decodes, its JPEG to the camera's size.
+ground truth it was recorded with), verification reads every chunk against its CRC and every
+message: it decodes each one with the schema stored in the file through the official mcap
+protobuf decoder, checks the exact camera cadence (frame k at `contract.frame_log_time_ns`),
+publish time = log time = the message's own timestamp, the joint names and order, the
+calibration against the metadata, that every frame decodes, its JPEG to the camera's size,
+and the frame count against the writer's. A recovered file's frames skip exactly the frames
+its recovery record names as lost, which its frame count includes.
 """
 
 from __future__ import annotations
 
+import itertools
+from collections.abc import Iterator
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -20,6 +24,7 @@ from mcap.reader import make_reader
 from mcap_protobuf.decoder import DecoderFactory
 
 from collector.recording import codecs, contract
+from collector.recording.frame_ranges import FrameRange
 from collector.recording.reader import Recording, open_recording
 from collector.recording.types import RecordingError
 
@@ -39,35 +44,72 @@ def verify_recording(path: Path) -> VerifyReport:
     """Check `path`; problems are reported, never raised (a missing file is an OSError)."""
     try:
         with open_recording(path) as recording:
+            chunks = recording.check_chunks()
+            if not chunks.ok:
+                return VerifyReport(path, len(recording), (chunks.describe(),))
             problems = [
                 *_cadence_problems(recording),
+                *_frame_count_problems(recording),
                 *_message_problems(recording),
                 *_image_problems(recording),
             ]
-            recorded = recording.metadata.recorded_frame_count
-            if recorded is not None and recorded != len(recording):
-                problems.append(
-                    f"the writer counted {recorded} frames, the file holds {len(recording)}"
-                )
             return VerifyReport(path, len(recording), tuple(problems))
     except RecordingError as error:
         return VerifyReport(path, 0, (error.problem,))
 
 
 def _cadence_problems(recording: Recording) -> list[str]:
+    """Frame k at its exact log time; a recovered file's frame indices start at 0 and skip
+    the lost ones, any other file's follow on from its first frame."""
     info = recording.metadata.info
     start_ns, camera_hz = info.log_time_start_ns, info.camera_hz
-    first_index = round((recording.timestamp_ns(0) - start_ns) * camera_hz / 1e9)
-    for position in range(len(recording)):
-        expected_ns = contract.frame_log_time_ns(start_ns, first_index + position, camera_hz)
+    lost = _lost_frame_ranges(recording)
+    expected_indices = _indices_skipping(
+        0 if lost is not None else recording.frame_number(0), lost or ()
+    )
+    for position, expected_index in zip(range(len(recording)), expected_indices, strict=False):
+        expected_ns = contract.frame_log_time_ns(start_ns, expected_index, camera_hz)
         actual_ns = recording.timestamp_ns(position)
         if actual_ns != expected_ns:
             return [
                 f"broken cadence: frame {position} is at {(actual_ns - start_ns) / 1e6:.3f} ms, "
                 f"expected {(expected_ns - start_ns) / 1e6:.3f} ms "
-                f"(one frame every {1e3 / camera_hz:.3f} ms at camera_hz {camera_hz:g})"
+                f"(one frame every {1e3 / camera_hz:.3f} ms at camera_hz {camera_hz:g}"
+                + (", lost frames skipped)" if lost else ")")
             ]
     return []
+
+
+def _frame_count_problems(recording: Recording) -> list[str]:
+    recorded = recording.metadata.recorded_frame_count
+    lost = _lost_frame_ranges(recording)
+    frames_lost = sum(len(frame_range) for frame_range in lost or ())
+    if lost and recorded is None and lost[-1].last > recording.frame_number(len(recording) - 1):
+        return [f"frames {lost[-1]} are named lost but follow the last frame of the file"]
+    if recorded is None or (recording.metadata.recovered and lost is None):
+        return []
+    if recorded != len(recording) + frames_lost:
+        held = f"{len(recording)}" + (f" and names {frames_lost} lost" if lost else "")
+        return [f"the writer counted {recorded} frames, the file holds {held}"]
+    return []
+
+
+def _lost_frame_ranges(recording: Recording) -> tuple[FrameRange, ...] | None:
+    """The frames a recovered file names as lost; None for other files, and for a file
+    recovered by an avil that did not name them."""
+    recovery = recording.metadata.recovery
+    return None if recovery is None else recovery.lost_frame_ranges
+
+
+def _indices_skipping(first: int, ranges: tuple[FrameRange, ...]) -> Iterator[int]:
+    """first, first + 1, ... without the indices of `ranges` (sorted, disjoint)."""
+    index = first
+    for frame_range in ranges:
+        while index < frame_range.first:
+            yield index
+            index += 1
+        index = max(index, frame_range.last + 1)
+    yield from itertools.count(index)
 
 
 def _message_problems(recording: Recording) -> list[str]:
@@ -96,7 +138,8 @@ def _message_problems(recording: Recording) -> list[str]:
                         problems.append(f"{where}: calibration differs from the camera metadata")
                 if len(problems) >= 10:
                     return [*problems, "(stopped after 10 problems)"]
-        except (McapError, DecodeError, ValueError) as error:
+        except (McapError, DecodeError, ValueError, TypeError) as error:
+            # TypeError: the decoder cannot build the file's schema into a descriptor pool
             problems.append(f"the official mcap protobuf reader failed: {error}")
     if calibrations == 0:
         problems.append(f"no {contract.TOPIC_CAMERA_CALIBRATION} message")

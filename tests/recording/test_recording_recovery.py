@@ -1,4 +1,5 @@
-"""Recovery of partial files cut at arbitrary points, in one process (no real crash)."""
+"""Recovery of partial files cut at arbitrary points and of damaged recordings, in one process
+(no real crash): what is kept, what is named lost, and what is left alone."""
 
 from __future__ import annotations
 
@@ -8,12 +9,21 @@ from pathlib import Path
 import pytest
 
 from collector.recording import contract
+from collector.recording.frame_ranges import FrameRange
 from collector.recording.reader import open_recording
 from collector.recording.recovery import recover_damaged, recover_folder, recover_partial
 from collector.recording.types import RecordingError
 from collector.recording.verify import verify_recording
 from collector.recording.writer import EpisodeWriter
-from tests.recording_helpers import gradient_rgb, ground_truth, write_episode, writer_config
+from tests.recording_helpers import (
+    flipped,
+    gradient_rgb,
+    ground_truth,
+    recording_layout,
+    write_episode,
+    write_raw_mcap,
+    writer_config,
+)
 
 
 @pytest.fixture(scope="module")
@@ -120,5 +130,167 @@ def test_a_damaged_recording_is_recovered_and_the_damaged_file_kept(tmp_path: Pa
         assert 0 < len(recording) == result.frames_recovered < 60
         assert recording.metadata.recovered
     assert (tmp_path / "copied.mcap.broken").read_bytes() == whole[: len(whole) // 2]
-    with pytest.raises(RecordingError, match="opens as it is: nothing to recover"):
+    with pytest.raises(RecordingError, match="every chunk's CRC matches: nothing to recover"):
         recover_damaged(damaged)
+
+
+@pytest.fixture(scope="module")
+def long_episode(tmp_path_factory: pytest.TempPathFactory) -> tuple[bytes, bytes]:
+    """The partial file of a 90-frame episode copied while the writer ran, and the finished
+    recording."""
+    folder = tmp_path_factory.mktemp("long")
+    with EpisodeWriter(writer_config(folder)) as writer:
+        for index in range(90):
+            writer.write_frame(index, rgb=gradient_rgb(index), **ground_truth(index))
+        partial = writer.partial_path.read_bytes()
+        return partial, writer.close().read_bytes()
+
+
+def test_every_chunk_after_a_damaged_one_is_recovered_and_the_lost_frames_named(
+    tmp_path: Path, long_episode: tuple[bytes, bytes]
+) -> None:
+    partial_bytes = long_episode[0]
+    layout = recording_layout(partial_bytes, 90)
+    middle = layout.chunks[len(layout.chunks) // 2]
+    damaged = flipped(
+        partial_bytes, [(offset, 0x5A) for offset in range(middle.start, middle.start + 100)]
+    )
+    partial = contract.partial_path(tmp_path, "episode")
+    partial.write_bytes(damaged)
+
+    result = recover_partial(partial)
+
+    intact = set(range(len(layout.chunks))) - {len(layout.chunks) // 2}
+    kept = layout.frames_in(intact)
+    lost = set(layout.frame_chunks) - kept
+    assert len(kept) == result.frames_recovered and len(lost) == 7
+    assert result.lost_frame_ranges == (FrameRange(min(lost), max(lost)),)
+    assert verify_recording(result.recording_path).problems == ()
+    with open_recording(result.recording_path) as recording:
+        assert [recording.frame_number(i) for i in range(len(recording))] == sorted(kept)
+        recovery = recording.metadata.recovery
+        assert recovery.lost_frame_ranges == result.lost_frame_ranges
+        assert recovery.describe() == f"recovered, 7 frames lost ({min(lost)}-{max(lost)})"
+        assert recovery.source_file == partial.name
+    assert not partial.exists() and result.kept_as == tmp_path / "episode.mcap.broken"
+    assert result.kept_as.read_bytes() == damaged
+    assert not list(tmp_path.glob(f"*{contract.RECOVERY_TEMP_SUFFIX}"))
+
+
+def test_a_recovered_recording_counts_its_lost_frames_against_the_writers_count(
+    tmp_path: Path, long_episode: tuple[bytes, bytes]
+) -> None:
+    finished = long_episode[1]
+    layout = recording_layout(finished, 90)
+    path = tmp_path / "episode.mcap"
+    path.write_bytes(flipped(finished, [(layout.chunks[3].end - 10, 1)]))
+    assert "CRC mismatch" in verify_recording(path).problems[0]
+
+    result = recover_damaged(path)
+
+    assert verify_recording(path).problems == ()
+    with open_recording(path) as recording:
+        metadata = recording.metadata
+        assert metadata.recorded_frame_count == 90 == len(recording) + metadata.recovery.frames_lost
+        assert metadata.end_status == contract.END_STATUS_COMPLETED
+        assert result.lost_frame_ranges == metadata.recovery.lost_frame_ranges
+    frames_of_chunk_3 = set(layout.frame_chunks) - layout.frames_in(
+        set(range(len(layout.chunks))) - {3}
+    )
+    assert {n for r in result.lost_frame_ranges for n in range(r.first, r.last + 1)} == (
+        frames_of_chunk_3
+    )
+
+
+def test_the_tail_after_the_last_frame_kept_counts_as_lost_when_the_writer_counted_it(
+    tmp_path: Path, long_episode: tuple[bytes, bytes]
+) -> None:
+    finished = long_episode[1]
+    layout = recording_layout(finished, 90)
+    path = tmp_path / "episode.mcap"
+    path.write_bytes(finished[: layout.chunks[-1].start + 50])  # the outcome record comes first
+
+    result = recover_damaged(path)
+
+    last_kept = max(layout.frames_in(set(range(len(layout.chunks) - 1))))
+    assert result.lost_frame_ranges == (FrameRange(last_kept + 1, 89),)
+    assert verify_recording(path).problems == ()
+
+
+def test_a_recovery_that_would_not_verify_leaves_the_file_alone(tmp_path: Path) -> None:
+    overrides = {contract.METADATA_CAMERA: {contract.KEY_FX_PX: "500.0"}}
+    whole = write_raw_mcap(tmp_path / "raw.mcap", 6, metadata_overrides=overrides).read_bytes()
+    (tmp_path / "raw.mcap").unlink()
+    partial = contract.partial_path(tmp_path, "episode")
+    partial.write_bytes(whole[: len(whole) - 200])
+
+    with pytest.raises(RecordingError, match=r"fails verification \(.*calibration differs"):
+        recover_partial(partial)
+
+    assert [path.name for path in tmp_path.iterdir()] == [partial.name]
+    assert partial.read_bytes() == whole[: len(whole) - 200]
+
+
+def test_a_damaged_partial_whose_broken_copy_exists_is_left_alone(
+    tmp_path: Path, long_episode: tuple[bytes, bytes]
+) -> None:
+    partial_bytes = long_episode[0]
+    layout = recording_layout(partial_bytes, 90)
+    damaged = flipped(partial_bytes, [(layout.chunks[2].end - 1, 1)])
+    partial = contract.partial_path(tmp_path, "episode")
+    partial.write_bytes(damaged)
+    (tmp_path / "episode.mcap.broken").write_bytes(b"an earlier one")
+
+    with pytest.raises(RecordingError, match=r"episode\.mcap\.broken exists already"):
+        recover_partial(partial)
+
+    assert sorted(path.name for path in tmp_path.iterdir()) == [
+        "episode.mcap.broken",
+        "episode.partial.mcap",
+    ]
+    assert partial.read_bytes() == damaged
+
+
+def test_a_file_recovered_by_an_earlier_avil_still_verifies(tmp_path: Path) -> None:
+    record = {
+        contract.KEY_RECOVERED: "true",
+        contract.KEY_SOURCE_FILE: "old.partial.mcap",
+        contract.KEY_RECOVERED_AT_UTC: "2025-01-01T00:00:00.000+00:00",
+    }
+    path = write_raw_mcap(
+        tmp_path / "old.mcap", 6, extra_metadata={contract.METADATA_RECOVERY: record}
+    )
+    assert verify_recording(path).problems == ()
+    with open_recording(path) as recording:
+        assert recording.metadata.recovery.frames_lost is None
+        assert recording.metadata.recovery.describe() == "recovered"
+
+
+def test_lost_frames_that_disagree_with_their_count_are_malformed(tmp_path: Path) -> None:
+    record = {
+        contract.KEY_RECOVERED: "true",
+        contract.KEY_SOURCE_FILE: "x.partial.mcap",
+        contract.KEY_RECOVERED_AT_UTC: "2025-01-01T00:00:00.000+00:00",
+        contract.KEY_FRAMES_LOST: "3",
+        contract.KEY_LOST_FRAME_RANGES: "2-3",
+    }
+    path = write_raw_mcap(
+        tmp_path / "x.mcap", 6, extra_metadata={contract.METADATA_RECOVERY: record}
+    )
+    with pytest.raises(RecordingError, match="frames_lost = 3 does not count the frames"):
+        open_recording(path)
+
+
+def test_frames_named_lost_must_be_missing_from_the_file(tmp_path: Path) -> None:
+    record = {
+        contract.KEY_RECOVERED: "true",
+        contract.KEY_SOURCE_FILE: "x.partial.mcap",
+        contract.KEY_RECOVERED_AT_UTC: "2025-01-01T00:00:00.000+00:00",
+        contract.KEY_FRAMES_LOST: "2",
+        contract.KEY_LOST_FRAME_RANGES: "2-3",
+    }
+    path = write_raw_mcap(
+        tmp_path / "x.mcap", 6, extra_metadata={contract.METADATA_RECOVERY: record}
+    )
+    [problem] = verify_recording(path).problems
+    assert problem.startswith("broken cadence: frame 2 is at 66.667 ms, expected 133.333 ms")
