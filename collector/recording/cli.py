@@ -1,8 +1,8 @@
 """`avil-recordings`: list, show, verify, recover and delete episode recordings.
 
 A thin layer over `catalog`, `reader`, `verify` and `recovery`. Exit codes: 0 success, 1 a
-verification failed or something was left undone, 2 bad input (one line on stderr, no
-traceback).
+verification failed, a file shown is damaged, or something was left undone, 2 bad input (one
+line on stderr, no traceback).
 """
 
 from __future__ import annotations
@@ -15,8 +15,9 @@ from pathlib import Path
 
 from collector.recording import contract
 from collector.recording.catalog import RecordingListing, delete_recording, list_recordings
+from collector.recording.frame_ranges import format_ranges
 from collector.recording.reader import open_recording
-from collector.recording.recovery import recover_folder
+from collector.recording.recovery import RecoveryResult, recover_damaged, recover_folder
 from collector.recording.types import RecordingError
 from collector.recording.verify import verify_recording
 
@@ -28,7 +29,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     try:
         return arguments.command(arguments)
     except (RecordingError, OSError, ValueError) as error:
-        print(f"{PROGRAM}: error: {error}", file=sys.stderr)
+        print(_printable(f"{PROGRAM}: error: {error}"), file=sys.stderr)
         return 2
 
 
@@ -49,8 +50,10 @@ def _parser() -> argparse.ArgumentParser:
     verify.add_argument("file", type=Path)
     verify.set_defaults(command=_verify)
 
-    recover = commands.add_parser("recover", help="turn partial files into recordings")
-    recover.add_argument("folder", nargs="?", type=Path, default=default_folder)
+    recover = commands.add_parser(
+        "recover", help="turn the partial files of a folder, or one damaged file, into recordings"
+    )
+    recover.add_argument("path", nargs="?", type=Path, default=default_folder)
     recover.set_defaults(command=_recover)
 
     delete = commands.add_parser("delete", help="delete one recording")
@@ -64,8 +67,8 @@ def _list(arguments: argparse.Namespace) -> int:
     listings = list_recordings(arguments.folder)
     print(f"{'file':<32} {'bowl':<4} {'food':<10} {'pos':<4} {'frames':>6} {'dur s':>6}  outcome")
     for listing in listings:
-        print(_listing_line(listing))
-    print(f"{len(listings)} file(s) in {arguments.folder}")
+        print(_printable(_listing_line(listing)))
+    print(_printable(f"{len(listings)} file(s) in {arguments.folder}"))
     return 0
 
 
@@ -73,25 +76,37 @@ def _listing_line(listing: RecordingListing) -> str:
     name = listing.path.name
     if listing.problem is not None:
         return f"{name:<32} {listing.problem}"
-    if listing.outcome is not None:
-        outcome = f"score {listing.outcome.effective_score:g}"
-        if listing.outcome.score_override is not None:
-            outcome += f" (override of {listing.outcome.score:g})"
-    elif listing.recovered:
-        outcome = "recovered"
-    elif listing.end_status == contract.END_STATUS_INTERRUPTED:
-        outcome = "interrupted"
-    else:
-        outcome = "unscored"
     return (
         f"{name:<32} {listing.bowl or '?':<4} {listing.food or '?':<10} "
         f"{listing.position or '?':<4} {listing.frame_count:>6} {listing.duration_s:>6.1f}  "
-        f"{outcome}"
+        f"{_outcome_text(listing)}"
     )
+
+
+def _outcome_text(listing: RecordingListing) -> str:
+    """The score or how the episode ended, after what its recovery lost if it was recovered."""
+    parts = [] if listing.recovery_note is None else [listing.recovery_note]
+    if listing.outcome is not None:
+        score = f"score {listing.outcome.effective_score:g}"
+        if listing.outcome.score_override is not None:
+            score += f" (override of {listing.outcome.score:g})"
+        parts.append(score)
+    elif listing.end_status == contract.END_STATUS_INTERRUPTED:
+        parts.append("interrupted")
+    elif listing.end_status is not None:  # None: recovered from a partial file, never closed
+        parts.append("unscored")
+    return "; ".join(parts)
+
+
+def _printable(text: str) -> str:
+    """`text` as the terminal can show it: the bytes of file names that are not UTF-8
+    escaped."""
+    return text.encode("utf-8", "surrogateescape").decode("utf-8", "backslashreplace")
 
 
 def _show(arguments: argparse.Namespace) -> int:
     with open_recording(arguments.file) as recording:
+        chunks = recording.check_chunks()
         metadata, info = recording.metadata, recording.metadata.info
         camera = info.camera
         outcome = metadata.outcome
@@ -104,8 +119,15 @@ def _show(arguments: argparse.Namespace) -> int:
             f"control at {info.control_hz:g} Hz",
             f"camera: {camera.width_px}x{camera.height_px} px, fx {camera.fx_px:.2f} "
             f"fy {camera.fy_px:.2f} cx {camera.cx_px:.2f} cy {camera.cy_px:.2f} px",
-            f"end: {metadata.end_status or 'no outcome record'}"
-            + (", recovered from a partial file" if metadata.recovered else ""),
+            f"end: {metadata.end_status or 'no outcome record'}",
+            *(
+                []
+                if metadata.recovery is None
+                else [
+                    f"recovery: {metadata.recovery.describe()}, from "
+                    f"{metadata.recovery.source_file} at {metadata.recovery.recovered_at_utc}"
+                ]
+            ),
             "outcome: "
             + (
                 "none"
@@ -114,12 +136,19 @@ def _show(arguments: argparse.Namespace) -> int:
             ),
             "ground truth: "
             + (", ".join(recording.ground_truth_topics) or "none (a camera and joints only)"),
+            f"chunks: {chunks.describe()}",
             "topics:",
             *(f"  {topic}: {count}" for topic, count in sorted(recording.message_counts().items())),
             "scene config:",
             json.dumps(recording.scene_config, indent=2),
         ]
-    print("\n".join(lines))
+    print(_printable("\n".join(lines)))
+    if not chunks.ok:
+        print(
+            _printable(f"{arguments.file}: {chunks.describe()} (run `{PROGRAM} recover FILE`)"),
+            file=sys.stderr,
+        )
+        return 1
     return 0
 
 
@@ -128,25 +157,40 @@ def _verify(arguments: argparse.Namespace) -> int:
         raise FileNotFoundError(f"{arguments.file}: no such file")
     report = verify_recording(arguments.file)
     if report.ok:
-        print(f"{report.path}: ok ({report.frame_count} frames)")
+        print(_printable(f"{report.path}: ok ({report.frame_count} frames)"))
         return 0
     for problem in report.problems:
-        print(f"{report.path}: {problem}")
+        print(_printable(f"{report.path}: {problem}"))
     return 1
 
 
 def _recover(arguments: argparse.Namespace) -> int:
-    if not arguments.folder.is_dir():
-        raise NotADirectoryError(f"{arguments.folder}: not a folder")
-    results = recover_folder(arguments.folder)
+    path = arguments.path
+    if path.is_dir():
+        results = recover_folder(path)
+    elif path.is_file():
+        results = [recover_damaged(path)]
+    else:
+        raise FileNotFoundError(f"{path}: no such folder or file")
     for result in results:
-        if result.problem is None:
-            frames = result.frames_recovered
-            print(f"{result.partial_path.name} -> {result.recording_path}: {frames} frames")
-        else:
-            print(f"not recovered: {result.problem}")
-    print(f"{len(results)} partial file(s) in {arguments.folder}")
+        print(_printable(_recovery_line(result)))
+    if path.is_dir():
+        print(_printable(f"{len(results)} partial file(s) in {path}"))
     return 0 if all(result.problem is None for result in results) else 1
+
+
+def _recovery_line(result: RecoveryResult) -> str:
+    if result.problem is not None:
+        return f"not recovered: {result.problem}"
+    lost = sum(len(frame_range) for frame_range in result.lost_frame_ranges)
+    line = (
+        f"{result.partial_path.name} -> {result.recording_path}: {result.frames_recovered} frames"
+    )
+    if lost:
+        line += f", {lost} lost ({format_ranges(result.lost_frame_ranges)})"
+    if result.kept_as is not None:
+        line += f"; the damaged file is kept as {result.kept_as.name}"
+    return line
 
 
 def _delete(arguments: argparse.Namespace) -> int:
@@ -160,7 +204,7 @@ def _delete(arguments: argparse.Namespace) -> int:
             print("not deleted")
             return 1
     delete_recording(path)
-    print(f"deleted {path}")
+    print(_printable(f"deleted {path}"))
     return 0
 
 

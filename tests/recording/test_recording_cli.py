@@ -13,7 +13,7 @@ import pytest
 from collector.recording import cli as recordings_cli
 from collector.recording import contract
 from collector.recording.types import Outcome
-from tests.recording_helpers import write_episode
+from tests.recording_helpers import flipped, recording_layout, write_episode
 
 REPO_ROOT = Path(__file__).resolve().parents[2]
 
@@ -99,3 +99,30 @@ def test_as_a_separate_process(folder):
     assert broken.returncode == 2 and broken.stdout == ""
     assert broken.stderr.count("\n") == 1 and "Traceback" not in broken.stderr
     assert "notes.mcap: not an MCAP file" in broken.stderr
+
+
+def test_show_reads_every_chunk_and_fails_on_a_damaged_one(tmp_path: Path, capsys) -> None:
+    whole = write_episode(tmp_path / "written", "episode", range(30)).read_bytes()
+    path = tmp_path / "episode.mcap"
+    path.write_bytes(flipped(whole, [(recording_layout(whole, 30).chunks[2].end - 1, 0x10)]))
+
+    assert recordings_cli.main(["show", str(path)]) == 1
+    captured = capsys.readouterr()
+    assert "frames: 30 (1.00 s at 30 Hz)" in captured.out
+    assert "chunks: damaged: 1 of 5 chunks unreadable" in captured.out
+    assert "CRC mismatch), frames 14-20" in captured.out
+    [error] = captured.err.splitlines()
+    assert error.startswith(f"{path}: damaged: 1 of 5 chunks") and "recover FILE" in error
+
+    assert recordings_cli.main(["recover", str(path)]) == 0
+    assert capsys.readouterr().out == (
+        f"episode.mcap -> {path}: 23 frames, 7 lost (14-20); "
+        "the damaged file is kept as episode.mcap.broken\n"
+    )
+    assert recordings_cli.main(["show", str(path)]) == 0
+    out = capsys.readouterr().out
+    assert "chunks: every chunk's CRC matches (" in out
+    assert "recovery: recovered, 7 frames lost (14-20), from episode.mcap at " in out
+    assert recordings_cli.main(["verify", str(path)]) == 0
+    assert recordings_cli.main(["recover", str(path)]) == 2
+    assert "nothing to recover" in capsys.readouterr().err
