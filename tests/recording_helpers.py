@@ -169,7 +169,6 @@ class ChunkLayout:
     start: int  # offset of its opcode
     end: int  # offset past its last byte
     records_start: int  # offset of its records: the bytes its CRC covers, for no compression
-    defines_channels: bool  # holds the channel records
 
 
 @dataclass(frozen=True)
@@ -184,7 +183,6 @@ class RecordingLayout:
     frame_messages: dict[int, dict[str, bytes]]  # frame index -> paired topic -> message data
     unprotected: tuple[tuple[int, int], ...]  # spans no CRC covers: the header and metadata
     metadata_spans: dict[str, tuple[int, int]]  # metadata record name -> (start, end)
-    summary: tuple[int, int] | None  # the summary section, footer and magic of a finished file
 
     def frames_in(self, chunk_numbers: set[int]) -> set[int]:
         """The frames all of whose paired messages lie in those chunks."""
@@ -243,9 +241,7 @@ def recording_layout(data: bytes, frame_count: int) -> RecordingLayout:
         inner = breakup_chunk(record, validate_crc=True)
         topics.update({r.id: r.topic for r in inner if isinstance(r, Channel)})
         records_start = end - len(record.data)
-        chunks.append(
-            ChunkLayout(start, end, records_start, any(isinstance(r, Channel) for r in inner))
-        )
+        chunks.append(ChunkLayout(start, end, records_start))
         for message in (r for r in inner if isinstance(r, Message)):
             topic = topics[message.channel_id]
             if (
@@ -272,9 +268,6 @@ def recording_layout(data: bytes, frame_count: int) -> RecordingLayout:
         frame_messages={index: frame_messages[index] for index in complete},
         unprotected=((0, 8), *unprotected),
         metadata_spans=metadata_spans,
-        summary=next(
-            ((end, len(data)) for opcode, _, end in walked if opcode == Opcode.DATA_END), None
-        ),
     )
 
 

@@ -139,6 +139,14 @@ GROUND_TRUTH_TOPICS: tuple[str, ...] = tuple(
 """The optional paired topics; a recording from a simulated station has all of them."""
 
 
+def recorded_codecs(ground_truth_topics: Iterable[str]) -> tuple[TopicCodec, ...]:
+    """Every topic of a recording with `ground_truth_topics`, in table order: the order in
+    which `EpisodeWriter` registers their schemas and channels, so the k-th has schema id and
+    channel id k."""
+    declared = set(ground_truth_topics)
+    return tuple(codec for codec in CODECS if codec.required or codec.topic in declared)
+
+
 def frame_codecs(ground_truth_topics: Iterable[str]) -> tuple[TopicCodec, ...]:
     """The paired topics of a recording with `ground_truth_topics` (others are ignored): the
     required ones and those, in table order."""

@@ -76,6 +76,11 @@ KEY_SOFTWARE_VERSION = "software_version"
 KEY_OPERATOR = "operator"  # a person's name, or "expert:<name>" for a scripted expert
 KEY_START_TIME_UTC = "start_time_utc"  # wall clock at the episode start, ISO 8601
 KEY_LOG_TIME_START_NS = "log_time_start_ns"  # log time of frame index 0
+# The ground-truth topics the recording declares, comma-separated in the codec table's order
+# (empty for none): with the writer's fixed registration order they fix every schema and
+# channel id (`codecs.recorded_codecs`), which lets recovery rebuild the channel definitions
+# of a partial file whose first chunk is lost. Absent in files written before it was added.
+KEY_GROUND_TRUTH_TOPICS = "ground_truth_topics"
 
 METADATA_SCENE_CONFIG = "avil.scene_config"
 """`SceneConfig.to_dict()`: one key per top-level field, each value JSON text."""

@@ -15,6 +15,7 @@ from datetime import UTC, datetime
 from pathlib import Path
 from typing import Any
 
+from collector.recording import codecs
 from collector.recording import contract as c
 from collector.recording.frame_ranges import FrameRange, format_ranges, parse_ranges
 from collector.recording.types import CameraIntrinsics, Outcome, RecordingError
@@ -33,6 +34,9 @@ class EpisodeInfo:
     start_time_utc: str  # wall clock at the start, ISO 8601
     software_version: str
     format_version: int = c.FORMAT_VERSION
+    # The ground-truth topics declared (contract.KEY_GROUND_TRUTH_TOPICS); None in a file
+    # written before the key was.
+    ground_truth_topics: tuple[str, ...] | None = None
 
 
 @dataclass(frozen=True)
@@ -101,6 +105,11 @@ def start_records(info: EpisodeInfo) -> dict[str, dict[str, str]]:
             c.KEY_OPERATOR: info.operator,
             c.KEY_START_TIME_UTC: info.start_time_utc,
             c.KEY_LOG_TIME_START_NS: str(info.log_time_start_ns),
+            **(
+                {}
+                if info.ground_truth_topics is None
+                else {c.KEY_GROUND_TRUTH_TOPICS: ",".join(info.ground_truth_topics)}
+            ),
         },
         c.METADATA_SCENE_CONFIG: {
             key: json.dumps(value) for key, value in info.scene_config.items()
@@ -178,6 +187,7 @@ def parse_metadata(records: Mapping[str, Mapping[str, str]], path: Path) -> Reco
         start_time_utc=field(c.METADATA_RECORDING, c.KEY_START_TIME_UTC),
         software_version=field(c.METADATA_RECORDING, c.KEY_SOFTWARE_VERSION),
         format_version=version,
+        ground_truth_topics=_ground_truth_topics(records, path),
     )
     for key, value in ((c.KEY_CAMERA_HZ, info.camera_hz), (c.KEY_CONTROL_HZ, info.control_hz)):
         if not (math.isfinite(value) and value > 0):
@@ -212,6 +222,23 @@ def parse_metadata(records: Mapping[str, Mapping[str, str]], path: Path) -> Reco
         outcome=outcome,
         recovery=_recovery_info(records, path),
     )
+
+
+def _ground_truth_topics(
+    records: Mapping[str, Mapping[str, str]], path: Path
+) -> tuple[str, ...] | None:
+    text = records[c.METADATA_RECORDING].get(c.KEY_GROUND_TRUTH_TOPICS)
+    if text is None:
+        return None
+    topics = tuple(text.split(",")) if text else ()
+    known = [codec.topic for codec in codecs.recorded_codecs(topics) if not codec.required]
+    if list(topics) != known:
+        raise RecordingError(
+            path,
+            f"metadata {c.METADATA_RECORDING}.{c.KEY_GROUND_TRUTH_TOPICS} = {_shown(text)} is "
+            "not ground-truth topics in table order",
+        )
+    return topics
 
 
 def _recovery_info(records: Mapping[str, Mapping[str, str]], path: Path) -> RecoveryInfo | None:

@@ -9,7 +9,9 @@ file has channels for), byte for byte at its exact log times, the calibration me
 metadata records, and a `contract.METADATA_RECOVERY` record naming the frames lost: by frame
 index (`contract.frame_index_at`), the gaps between the frames kept and, when the file has the
 writer's count, those after the last one. A recording whose every calibration message was lost
-gets one made from its camera metadata at its first frame.
+gets one made from its camera metadata at its first frame; one whose channel definitions were
+lost with their chunk, and that has no summary repeating them, gets those its writer registers
+for the ground truth its metadata declares (`contract.KEY_GROUND_TRUTH_TOPICS`).
 
 Nothing is deleted or overwritten before the new file is complete: it is written as
 `<name>.recovering.tmp`, synced, checked with `verify_recording`, and linked to `<name>.mcap`,
@@ -27,16 +29,18 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import IO
 
-from mcap.records import Message
+from mcap.records import Channel, Message, Schema
+from mcap.well_known import MessageEncoding, SchemaEncoding
 from mcap.writer import MCAP0_MAGIC
 from mcap.writer import Writer as McapWriter
+from mcap_protobuf.schema import build_file_descriptor_set
 
 from collector.recording import codecs, contract
 from collector.recording.durable_files import fsync_path
 from collector.recording.frame_ranges import FrameRange, missing_ranges
 from collector.recording.metadata import parse_metadata, recovery_record, software_version
 from collector.recording.reader import open_recording
-from collector.recording.salvage import Salvage, salvage
+from collector.recording.salvage import Salvage, add_definition, salvage
 from collector.recording.types import RecordingError
 from collector.recording.verify import verify_recording
 from collector.recording.writer import DEFAULT_COMPRESSION
@@ -185,7 +189,8 @@ def _copy_salvaged(scan: Salvage, output: IO[bytes], path: Path) -> _Copied:
     info = metadata.info
     if not scan.chunk_messages:
         raise RecordingError(path, "holds no complete frame to recover; left in place")
-    topics = _contract_topics(scan, path)
+    schemas, channels = _definitions(scan, info.ground_truth_topics)
+    topics = _contract_topics(channels, path)
     writer = McapWriter(
         output, chunk_size=contract.CHUNK_SIZE_BYTES, compression=DEFAULT_COMPRESSION
     )
@@ -196,8 +201,8 @@ def _copy_salvaged(scan: Salvage, output: IO[bytes], path: Path) -> _Copied:
         writer.start(profile=header.profile, library=header.library)
     output_ids = {}
     for channel_id, topic in topics.items():
-        channel = scan.channels[channel_id]
-        schema = scan.schemas.get(channel.schema_id)
+        channel = channels[channel_id]
+        schema = schemas.get(channel.schema_id)
         if schema is None:
             raise RecordingError(path, f"the schema of {topic} is lost; left in place")
         output_ids[channel_id] = writer.register_channel(
@@ -240,11 +245,46 @@ def _copy_salvaged(scan: Salvage, output: IO[bytes], path: Path) -> _Copied:
     return _Copied(len(kept), lost)
 
 
-def _contract_topics(scan: Salvage, path: Path) -> dict[int, str]:
+def _definitions(
+    scan: Salvage, ground_truth_topics: tuple[str, ...] | None
+) -> tuple[dict[int, Schema], dict[int, Channel]]:
+    """The schemas and channels a CRC vouches for; for topics whose channel is lost with its
+    chunk, those the writer registers for the ground truth the metadata declares
+    (`codecs.recorded_codecs`: schema and channel id k for the k-th topic); then those met
+    outside chunks without a CRC."""
+    schemas, channels = dict(scan.schemas), dict(scan.channels)
+    if ground_truth_topics is not None:
+        for number, codec in enumerate(codecs.recorded_codecs(ground_truth_topics), start=1):
+            if number in channels or any(c.topic == codec.topic for c in channels.values()):
+                continue
+            channels[number] = Channel(
+                id=number,
+                schema_id=number,
+                topic=codec.topic,
+                message_encoding=MessageEncoding.Protobuf,
+                metadata={},
+            )
+            schemas.setdefault(
+                number,
+                Schema(
+                    id=number,
+                    name=codec.schema_name,
+                    encoding=SchemaEncoding.Protobuf,
+                    data=build_file_descriptor_set(codec.message_class).SerializeToString(),
+                ),
+            )
+    for channel in scan.unverified_channels.values():
+        add_definition(channels, channel)
+    for schema_id, schema in scan.unverified_schemas.items():
+        schemas.setdefault(schema_id, schema)
+    return schemas, channels
+
+
+def _contract_topics(channels: dict[int, Channel], path: Path) -> dict[int, str]:
     """The contract topic of each channel id (other channels are not copied); every required
     topic must have its channel."""
     topics: dict[int, str] = {}
-    for channel_id, channel in sorted(scan.channels.items()):
+    for channel_id, channel in sorted(channels.items()):
         if channel.topic not in codecs.CODEC_BY_TOPIC:
             continue
         if channel.topic in topics.values():
@@ -255,7 +295,7 @@ def _contract_topics(scan: Salvage, path: Path) -> dict[int, str]:
         raise RecordingError(
             path,
             f"the channels of {', '.join(missing)} are lost (the chunk that defines them is "
-            "damaged and the file has no summary that repeats them); left in place",
+            "damaged, and neither a summary nor the metadata says what they were); left in place",
         )
     return topics
 

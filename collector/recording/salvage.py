@@ -12,9 +12,9 @@ record by record from its start and steps over what is damaged instead:
   damaged chunk as well, since its length may be what is damaged).
 
 Schemas and channels come from the chunks that define them; where such a chunk is lost, the
-copies that a finished file repeats in its summary fill in (those of a summary whose CRC
-matches first). Metadata records carry no CRC: a damaged one that still parses is taken as it
-reads (recovery verifies what it writes).
+copies that a finished file repeats in its summary fill in when the footer's CRC vouches for
+them, and are kept apart as unverified when it does not. Metadata records carry no CRC: a
+damaged one that still parses is taken as it reads (recovery verifies what it writes).
 """
 
 from __future__ import annotations
@@ -97,8 +97,13 @@ class Salvage:
 
     file_size: int
     header: Header | None = None
+    # Definitions a CRC vouches for: those of intact chunks, and of a summary whose CRC
+    # matches where no chunk gives them.
     schemas: dict[int, Schema] = field(default_factory=dict)
     channels: dict[int, Channel] = field(default_factory=dict)
+    # Definitions met outside chunks and not vouched for (a summary that fails its CRC).
+    unverified_schemas: dict[int, Schema] = field(default_factory=dict)
+    unverified_channels: dict[int, Channel] = field(default_factory=dict)
     metadata: dict[str, dict[str, str]] = field(default_factory=dict)
     chunk_messages: list[list[Message]] = field(default_factory=list)  # per intact chunk
     damaged: list[DamagedRegion] = field(default_factory=list)
@@ -110,6 +115,12 @@ class Salvage:
         return all(
             region.cut_off and region.end_offset == self.file_size for region in self.damaged
         )
+
+
+def add_definition(channels: dict[int, Channel], channel: Channel) -> None:
+    """Add `channel` unless its id or its topic is defined already."""
+    if channel.id not in channels and all(c.topic != channel.topic for c in channels.values()):
+        channels[channel.id] = channel
 
 
 def salvage(path: Path) -> Salvage:
@@ -129,23 +140,18 @@ class _Scan:
         self.data = data
         self.result = Salvage(file_size=len(data))
         self.verified_footer = verified_footer
-        self.summary_schemas: dict[int, Schema] = {}  # met outside chunks, in scan order
-        self.summary_channels: dict[int, Channel] = {}
 
     def run(self) -> Salvage:
-        """Scan the file; then fill in the definitions (ids, and topics of channels) no intact
-        chunk gave, first from the summary that its footer's CRC vouches for, then from those
-        the scan met outside chunks."""
+        """Scan the file; then fill in the definitions no intact chunk gave from the summary
+        that its footer's CRC vouches for."""
         offset = len(MCAP0_MAGIC)
         while offset < len(self.data):
             offset = self.step(offset)
         result = self.result
-        for schema in (*self.verified_summary_records(Schema), *self.summary_schemas.values()):
+        for schema in self.verified_summary_records(Schema):
             result.schemas.setdefault(schema.id, schema)
-        for channel in (*self.verified_summary_records(Channel), *self.summary_channels.values()):
-            topics = {defined.topic for defined in result.channels.values()}
-            if channel.id not in result.channels and channel.topic not in topics:
-                result.channels[channel.id] = channel
+        for channel in self.verified_summary_records(Channel):
+            add_definition(result.channels, channel)
         return result
 
     def verified_summary_records(self, kind: type[_Definition]) -> list[_Definition]:
@@ -203,10 +209,10 @@ class _Scan:
             result.header = parse_exact(Header.read, body)
         elif opcode == Opcode.SCHEMA:
             schema = parse_exact(Schema.read, body)
-            self.summary_schemas.setdefault(schema.id, schema)
+            result.unverified_schemas.setdefault(schema.id, schema)
         elif opcode == Opcode.CHANNEL:
             channel = parse_exact(Channel.read, body)
-            self.summary_channels.setdefault(channel.id, channel)
+            result.unverified_channels.setdefault(channel.id, channel)
         elif opcode == Opcode.FOOTER:
             parse_exact(Footer.read, body)
         elif opcode in _SKIPPED_RECORDS:

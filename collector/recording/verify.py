@@ -6,9 +6,10 @@ ground truth it was recorded with), verification reads every chunk against its C
 message: it decodes each one with the schema stored in the file through the official mcap
 protobuf decoder, checks the exact camera cadence (frame k at `contract.frame_log_time_ns`),
 publish time = log time = the message's own timestamp, the joint names and order, the
-calibration against the metadata, that every frame decodes, its JPEG to the camera's size,
-and the frame count against the writer's. A recovered file's frames skip exactly the frames
-its recovery record names as lost, which its frame count includes.
+calibration against the metadata, the declared ground truth against the channels, that every
+frame decodes, its JPEG to the camera's size, and the frame count against the writer's. A
+recovered file's frames skip exactly the frames its recovery record names as lost, which its
+frame count includes.
 """
 
 from __future__ import annotations
@@ -48,6 +49,7 @@ def verify_recording(path: Path) -> VerifyReport:
             if not chunks.ok:
                 return VerifyReport(path, len(recording), (chunks.describe(),))
             problems = [
+                *_declaration_problems(recording),
                 *_cadence_problems(recording),
                 *_frame_count_problems(recording),
                 *_message_problems(recording),
@@ -56,6 +58,17 @@ def verify_recording(path: Path) -> VerifyReport:
             return VerifyReport(path, len(recording), tuple(problems))
     except RecordingError as error:
         return VerifyReport(path, 0, (error.problem,))
+
+
+def _declaration_problems(recording: Recording) -> list[str]:
+    """The ground truth the metadata declares is the ground truth the file has channels for."""
+    declared = recording.metadata.info.ground_truth_topics
+    if declared is None or declared == recording.ground_truth_topics:
+        return []
+    return [
+        f"the metadata declares the ground truth {', '.join(declared) or 'none'}, the file has "
+        f"{', '.join(recording.ground_truth_topics) or 'none'}"
+    ]
 
 
 def _cadence_problems(recording: Recording) -> list[str]:

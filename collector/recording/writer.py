@@ -105,8 +105,7 @@ class EpisodeWriter:
                 message_encoding=MessageEncoding.Protobuf,
                 schema_id=register_schema(self._mcap, codec.message_class),
             )
-            for codec in codecs.CODECS
-            if codec.required or codec in self._frame_codecs
+            for codec in codecs.recorded_codecs(config.ground_truth_topics)
         }
         info = EpisodeInfo(
             operator=config.operator,
@@ -117,6 +116,7 @@ class EpisodeWriter:
             log_time_start_ns=config.log_time_start_ns,
             start_time_utc=utc_now_iso(),
             software_version=software_version(),
+            ground_truth_topics=config.ground_truth_topics,
         )
         for name, record in start_records(info).items():
             self._mcap.add_metadata(name, record)

@@ -65,7 +65,7 @@ class Damage:
     description: str
     data: bytes = field(repr=False)
     intact_frames: set[int]  # frames wholly in chunks the damage did not touch
-    must_recover: bool  # False: a refusal is allowed (no channel definitions or metadata)
+    must_recover: bool  # False: a refusal is allowed (the metadata is damaged, or no frame is left)
     frame_count: int | None  # the writer's count, where the damage left its record intact
     may_remove_partial: bool  # the damage leaves nothing but a cut-off end to keep
     detectable: bool  # a reader can tell: a CRC-covered byte changed, or the file's structure
@@ -104,7 +104,7 @@ def truncation(source: Source, cut: int) -> Damage:
         description=f"cut at byte {cut} of {len(source.data)}",
         data=source.data[:cut],
         intact_frames=layout.frames_in(intact),
-        must_recover=_defines_channels(layout, intact) and bool(layout.frames_in(intact)),
+        must_recover=bool(layout.frames_in(intact)),
         frame_count=_writer_count(source, lambda start, end: end <= cut),
         may_remove_partial=True,
         detectable=True,
@@ -115,16 +115,11 @@ def flips(source: Source, flips_: list[tuple[int, int]]) -> Damage:
     layout = source.layout
     offsets = [offset for offset, _ in flips_]
     intact = set(range(len(layout.chunks))) - layout.chunks_touching(offsets)
-    summary_intact = layout.summary is not None and not any(
-        layout.summary[0] <= offset < layout.summary[1] for offset in offsets
-    )
     return Damage(
         description=f"flips (offset, mask) {flips_}",
         data=flipped(source.data, flips_),
         intact_frames=layout.frames_in(intact),
-        must_recover=not layout.touches_unprotected(offsets)
-        and (_defines_channels(layout, intact) or summary_intact)
-        and bool(layout.frames_in(intact)),
+        must_recover=not layout.touches_unprotected(offsets) and bool(layout.frames_in(intact)),
         frame_count=_writer_count(
             source, lambda start, end: not any(start <= offset < end for offset in offsets)
         ),
@@ -140,16 +135,11 @@ def chunk_drop(source: Source, dropped: set[int]) -> Damage:
         description=f"chunks {sorted(dropped)} dropped",
         data=without_chunks(source.data, layout, dropped),
         intact_frames=layout.frames_in(intact),
-        must_recover=(_defines_channels(layout, intact) or not source.partial)
-        and bool(layout.frames_in(intact)),
+        must_recover=bool(layout.frames_in(intact)),
         frame_count=_writer_count(source, lambda start, end: True),
         may_remove_partial=True,
         detectable=True,
     )
-
-
-def _defines_channels(layout: RecordingLayout, chunks: set[int]) -> bool:
-    return any(layout.chunks[number].defines_channels for number in chunks)
 
 
 def _writer_count(source: Source, intact: Callable[[int, int], bool]) -> int | None:

@@ -6,9 +6,10 @@ from __future__ import annotations
 import hashlib
 from pathlib import Path
 
+import numpy as np
 import pytest
 
-from collector.recording import contract
+from collector.recording import codecs, contract
 from collector.recording.frame_ranges import FrameRange
 from collector.recording.reader import open_recording
 from collector.recording.recovery import recover_damaged, recover_folder, recover_partial
@@ -17,6 +18,7 @@ from collector.recording.verify import verify_recording
 from collector.recording.writer import EpisodeWriter
 from tests.recording_helpers import (
     flipped,
+    frame_values,
     gradient_rgb,
     ground_truth,
     recording_layout,
@@ -294,3 +296,59 @@ def test_frames_named_lost_must_be_missing_from_the_file(tmp_path: Path) -> None
     )
     [problem] = verify_recording(path).problems
     assert problem.startswith("broken cadence: frame 2 is at 66.667 ms, expected 133.333 ms")
+
+
+@pytest.mark.parametrize("ground_truth_topics", [codecs.GROUND_TRUTH_TOPICS, ()])
+def test_a_partial_whose_first_chunk_is_damaged_gets_its_writers_channels_back(
+    tmp_path: Path, ground_truth_topics: tuple[str, ...]
+) -> None:
+    """The first chunk holds the schema and channel records, and a partial file has no
+    summary repeating them: the ground truth its metadata declares says what they were."""
+    config = writer_config(tmp_path / "live", ground_truth_topics=ground_truth_topics)
+    with EpisodeWriter(config) as writer:
+        for index in range(30):
+            values = frame_values(index, ground_truth_topics)
+            writer.write_frame(index, rgb=gradient_rgb(index), **values)
+        written = writer.partial_path.read_bytes()
+    layout = recording_layout(written, 30)
+    partial = contract.partial_path(tmp_path, "episode")
+    partial.write_bytes(flipped(written, [(layout.chunks[0].end - 1, 1)]))
+
+    result = recover_partial(partial)
+
+    assert result.lost_frame_ranges == (FrameRange(0, 6),)
+    assert verify_recording(result.recording_path).problems == ()
+    with open_recording(result.recording_path) as recording:
+        assert recording.ground_truth_topics == ground_truth_topics
+        assert recording.frame_number(0) == 7
+        np.testing.assert_array_equal(recording.joints(0), ground_truth(7)["joint_positions_rad"])
+
+
+def test_a_damaged_first_chunk_of_an_older_recording_is_rebuilt_from_its_summary(
+    tmp_path: Path,
+) -> None:
+    """A file written before the ground truth was declared in its metadata (and with zstd
+    chunks): the summary, which its footer's CRC vouches for, repeats the definitions."""
+    written = write_raw_mcap(tmp_path / "raw.mcap", 30).read_bytes()
+    layout = recording_layout(written, 30)
+    path = tmp_path / "raw.mcap"
+    path.write_bytes(flipped(written, [(layout.chunks[0].end - 1, 1)]))
+    with open_recording(path) as recording:
+        assert recording.metadata.info.ground_truth_topics is None
+        assert not recording.check_chunks().ok
+
+    result = recover_damaged(path)
+
+    assert result.frames_recovered == 30 - len(result.lost_frame_ranges[0])
+    assert result.lost_frame_ranges[0].first == 0
+    assert verify_recording(path).problems == ()
+
+
+def test_ground_truth_declared_but_not_recorded_fails_verify(tmp_path: Path) -> None:
+    overrides = {contract.METADATA_RECORDING: {contract.KEY_GROUND_TRUTH_TOPICS: ""}}
+    path = write_raw_mcap(tmp_path / "declared.mcap", 3, metadata_overrides=overrides)
+    [problem] = verify_recording(path).problems
+    assert problem == (
+        "the metadata declares the ground truth none, the file has "
+        f"{', '.join(codecs.GROUND_TRUTH_TOPICS)}"
+    )
