@@ -112,7 +112,7 @@ END_STATUSES: tuple[str, ...] = (END_STATUS_COMPLETED, END_STATUS_INTERRUPTED)
 METADATA_RECOVERY = "avil.recovery"
 """Only in files rebuilt from a partial one by `collector.recording.recovery`."""
 KEY_RECOVERED = "recovered"  # "true"
-KEY_SOURCE_FILE = "source_file"  # the partial file's name
+KEY_SOURCE_FILE = "source_file"  # the name of the partial or damaged file recovered from
 KEY_RECOVERED_AT_UTC = "recovered_at_utc"  # ISO 8601
 # The frames the recovery knows were written but could not keep (a damaged or cut-off chunk):
 # those before its last recovered frame, and after it up to the writer's count when the file

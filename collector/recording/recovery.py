@@ -22,6 +22,7 @@ end, as a crash leaves it; one with other damage is kept as `<name>.mcap.broken`
 
 from __future__ import annotations
 
+import errno
 import fcntl
 import os
 from collections.abc import Iterable, Iterator
@@ -44,6 +45,9 @@ from collector.recording.salvage import Salvage, add_definition, salvage
 from collector.recording.types import RecordingError
 from collector.recording.verify import verify_recording
 from collector.recording.writer import DEFAULT_COMPRESSION
+
+_NO_HARD_LINKS = frozenset({errno.EPERM, errno.ENOTSUP, errno.EOPNOTSUPP})
+"""What `os.link` fails with on a file system without hard links."""
 
 
 @dataclass(frozen=True)
@@ -98,7 +102,7 @@ def recover_partial(partial: Path) -> RecoveryResult:
     fsync_path(partial.parent)
     if keep:
         _link_new(partial, kept, partial)
-    partial.unlink()
+    partial.unlink(missing_ok=True)  # already moved where the file system has no hard links
     fsync_path(partial.parent)
     return RecoveryResult(
         partial, target, copied.frames, None, copied.lost_frame_ranges, kept if keep else None
@@ -160,10 +164,15 @@ def _write_verified(source: Path, name: str) -> tuple[Path, Salvage, _Copied]:
                     source, "is still being written by a running writer"
                 ) from error
             scan = salvage(source)
-            with open(temp, "wb") as output:
-                copied = _copy_salvaged(scan, output, source)
-                output.flush()
-                os.fsync(output.fileno())
+            try:
+                with open(temp, "wb") as output:
+                    copied = _copy_salvaged(scan, output, source)
+                    output.flush()
+                    os.fsync(output.fileno())
+            except OSError as error:
+                raise RecordingError(
+                    source, f"cannot write {temp.name}: {error.strerror}; left in place"
+                ) from error
         report = verify_recording(temp)
         if not report.ok:
             raise RecordingError(
@@ -177,11 +186,19 @@ def _write_verified(source: Path, name: str) -> tuple[Path, Salvage, _Copied]:
 
 
 def _link_new(existing: Path, new: Path, source: Path) -> None:
-    """Give `existing` the further name `new`, which must not exist (never overwrites)."""
+    """Give `existing` the further name `new`, which must not exist (never overwrites); on a
+    file system without hard links (FAT, exFAT) move it there instead, once `new` is checked
+    to be free."""
     try:
         os.link(existing, new)
     except FileExistsError as error:
         raise RecordingError(source, f"{new.name} exists already; left in place") from error
+    except OSError as error:
+        if error.errno not in _NO_HARD_LINKS:
+            raise RecordingError(source, f"cannot name {new.name}: {error.strerror}") from error
+        if new.exists():
+            raise RecordingError(source, f"{new.name} exists already; left in place") from error
+        existing.rename(new)
 
 
 def _copy_salvaged(scan: Salvage, output: IO[bytes], path: Path) -> _Copied:
@@ -255,15 +272,15 @@ def _definitions(
     schemas, channels = dict(scan.schemas), dict(scan.channels)
     if ground_truth_topics is not None:
         for number, codec in enumerate(codecs.recorded_codecs(ground_truth_topics), start=1):
-            if number in channels or any(c.topic == codec.topic for c in channels.values()):
-                continue
-            channels[number] = Channel(
+            channel = Channel(
                 id=number,
                 schema_id=number,
                 topic=codec.topic,
                 message_encoding=MessageEncoding.Protobuf,
                 metadata={},
             )
+            if not add_definition(channels, channel):
+                continue
             schemas.setdefault(
                 number,
                 Schema(

@@ -117,10 +117,12 @@ class Salvage:
         )
 
 
-def add_definition(channels: dict[int, Channel], channel: Channel) -> None:
-    """Add `channel` unless its id or its topic is defined already."""
-    if channel.id not in channels and all(c.topic != channel.topic for c in channels.values()):
-        channels[channel.id] = channel
+def add_definition(channels: dict[int, Channel], channel: Channel) -> bool:
+    """Add `channel` unless its id or its topic is defined already; return whether it was."""
+    if channel.id in channels or any(c.topic == channel.topic for c in channels.values()):
+        return False
+    channels[channel.id] = channel
+    return True
 
 
 def salvage(path: Path) -> Salvage:

@@ -116,7 +116,7 @@ class EpisodeWriter:
             log_time_start_ns=config.log_time_start_ns,
             start_time_utc=utc_now_iso(),
             software_version=software_version(),
-            ground_truth_topics=config.ground_truth_topics,
+            ground_truth_topics=tuple(c.topic for c in self._frame_codecs if not c.required),
         )
         for name, record in start_records(info).items():
             self._mcap.add_metadata(name, record)

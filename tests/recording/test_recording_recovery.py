@@ -3,7 +3,9 @@
 
 from __future__ import annotations
 
+import errno
 import hashlib
+import os
 from pathlib import Path
 
 import numpy as np
@@ -352,3 +354,32 @@ def test_ground_truth_declared_but_not_recorded_fails_verify(tmp_path: Path) -> 
         "the metadata declares the ground truth none, the file has "
         f"{', '.join(codecs.GROUND_TRUTH_TOPICS)}"
     )
+
+
+def test_recovery_moves_instead_of_linking_where_there_are_no_hard_links(
+    tmp_path: Path, long_episode: tuple[bytes, bytes], monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """As on FAT and exFAT, where `os.link` fails with EPERM: the files are moved, once the
+    new names are checked to be free."""
+
+    def no_hard_links(source: object, target: object) -> None:
+        raise OSError(errno.EPERM, "Operation not permitted")
+
+    monkeypatch.setattr(os, "link", no_hard_links)
+    partial_bytes, finished = long_episode
+    layout = recording_layout(partial_bytes, 90)
+    partial = contract.partial_path(tmp_path, "crashed")
+    partial.write_bytes(flipped(partial_bytes, [(layout.chunks[2].end - 1, 1)]))
+    copied = tmp_path / "copied.mcap"
+    copied.write_bytes(flipped(finished, [(layout.chunks[2].end - 1, 1)]))
+
+    from_partial, from_copy = recover_partial(partial), recover_damaged(copied)
+
+    assert sorted(path.name for path in tmp_path.iterdir()) == [
+        "copied.mcap", "copied.mcap.broken", "crashed.mcap", "crashed.mcap.broken"
+    ]  # fmt: skip
+    assert from_partial.kept_as.read_bytes() == flipped(
+        partial_bytes, [(layout.chunks[2].end - 1, 1)]
+    )
+    assert verify_recording(from_partial.recording_path).ok
+    assert verify_recording(from_copy.recording_path).ok

@@ -72,7 +72,17 @@ def test_metadata_comes_back(recording_path):
         assert metadata.outcome.effective_score == 1.0
         assert metadata.end_status == contract.END_STATUS_COMPLETED
         assert metadata.recorded_frame_count == FRAMES
+        assert metadata.info.ground_truth_topics == codecs.GROUND_TRUTH_TOPICS
         assert not metadata.recovered
+
+
+def test_the_ground_truth_is_declared_in_table_order_whatever_order_it_is_given(tmp_path):
+    topics = (contract.TOPIC_FOOD_STATE, contract.TOPIC_BOWL_BOX)
+    path = write_episode(tmp_path, frame_indices=range(2), ground_truth_topics=topics)
+    with open_recording(path) as recording:
+        declared = (contract.TOPIC_BOWL_BOX, contract.TOPIC_FOOD_STATE)
+        assert recording.metadata.info.ground_truth_topics == declared
+        assert recording.ground_truth_topics == declared
 
 
 def test_timestamps_are_exact_simulation_time(recording_path):
