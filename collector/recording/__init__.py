@@ -3,9 +3,16 @@
 from collector.recording import contract
 from collector.recording.catalog import RecordingListing, delete_recording, list_recordings
 from collector.recording.codecs import GROUND_TRUTH_TOPICS, REQUIRED_TOPICS, TopicCodec
-from collector.recording.metadata import EpisodeInfo, RecordingMetadata
+from collector.recording.frame_ranges import FrameRange
+from collector.recording.integrity import ChunkCheck
+from collector.recording.metadata import EpisodeInfo, RecordingMetadata, RecoveryInfo
 from collector.recording.reader import RecordedFrame, Recording, open_recording
-from collector.recording.recovery import RecoveryResult, recover_folder, recover_partial
+from collector.recording.recovery import (
+    RecoveryResult,
+    recover_damaged,
+    recover_folder,
+    recover_partial,
+)
 from collector.recording.types import (
     BoxPx,
     CameraIntrinsics,
@@ -22,16 +29,19 @@ __all__ = [
     "REQUIRED_TOPICS",
     "BoxPx",
     "CameraIntrinsics",
+    "ChunkCheck",
     "EpisodeInfo",
     "EpisodeWriter",
     "EpisodeWriterConfig",
     "FoodState",
+    "FrameRange",
     "Outcome",
     "RecordedFrame",
     "Recording",
     "RecordingError",
     "RecordingListing",
     "RecordingMetadata",
+    "RecoveryInfo",
     "RecoveryResult",
     "SpoonTipPose",
     "TopicCodec",
@@ -40,6 +50,7 @@ __all__ = [
     "delete_recording",
     "list_recordings",
     "open_recording",
+    "recover_damaged",
     "recover_folder",
     "recover_partial",
     "verify_recording",
