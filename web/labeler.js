@@ -141,7 +141,12 @@ async function loadRecordings() {
       continue;
     }
     row.insertCell().textContent = [recording.bowl, recording.food, recording.position].join(" · ");
-    row.insertCell().textContent = String(recording.frame_count);
+    const frames = row.insertCell();
+    frames.textContent = String(recording.frame_count);
+    if (recording.recovery) {
+      frames.title = recording.recovery;
+      frames.append(` (${recording.recovery})`);
+    }
     const progress = recording.progress;
     row.insertCell().textContent = `${progress.annotated} / ${progress.verified} / ${progress.pre_annotated}`;
     row.classList.toggle("open", recording.name === editor.name);

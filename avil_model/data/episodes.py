@@ -11,6 +11,7 @@ training.
 
 from __future__ import annotations
 
+import dataclasses
 from collections import Counter
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -96,7 +97,9 @@ def load_episodes(
                     camera = TrainingCamera.of_recording(recording)
                 else:
                     _require_same_camera(camera, episodes[0].path, recording)
-                episodes.append(_decode(recording, network, label_source(folder, path)))
+                episode = _decode(recording, network, label_source(folder, path))
+                frame_numbers = [recording.frame_number(i) for i in range(len(recording))]
+                episodes += contiguous_runs(episode, frame_numbers)
         except RecordingError as error:
             raise TrainingInputError(str(error)) from error
     if camera is None:
@@ -105,6 +108,28 @@ def load_episodes(
             f"{folder}: no recordings match the condition filters {conditions} (found {found})"
         )
     return LoadedEpisodes(episodes, camera)
+
+
+def contiguous_runs(episode: Episode, frame_numbers: list[int]) -> list[Episode]:
+    """`episode` cut where frames are missing (a recovered recording that lost a damaged
+    chunk), so no joint history or target spans the gap; labels keep their frames."""
+    cuts = [i for i in range(1, len(frame_numbers)) if frame_numbers[i] != frame_numbers[i - 1] + 1]
+    if not cuts:
+        return [episode]
+    runs = []
+    for start, stop in zip([0, *cuts], [*cuts, len(frame_numbers)], strict=True):
+        runs.append(
+            dataclasses.replace(
+                episode,
+                images=episode.images[start:stop],
+                joints_rad=episode.joints_rad[start:stop],
+                masks={i - start: m for i, m in episode.masks.items() if start <= i < stop},
+                boxes_norm={
+                    i - start: b for i, b in episode.boxes_norm.items() if start <= i < stop
+                },
+            )
+        )
+    return runs
 
 
 def labeler_source(verified_only: bool) -> LabelSource:

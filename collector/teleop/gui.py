@@ -200,7 +200,8 @@ def status_markdown(
 
 
 def catalog_markdown(listings: list[RecordingListing]) -> str:
-    """Episode counts per condition, and the problems of unreadable files."""
+    """Episode counts per condition, the problems of unreadable files and what recovered
+    files lost."""
     counts = collections.Counter(
         (listing.bowl, listing.food, listing.position)
         for listing in listings
@@ -211,7 +212,9 @@ def catalog_markdown(listings: list[RecordingListing]) -> str:
         for (bowl, food, position), count in sorted(counts.items())
     ]
     problems = [
-        f"- {listing.path.name}: {listing.problem}" for listing in listings if listing.problem
+        f"- {listing.path.name}: {listing.problem or listing.recovery_note}"
+        for listing in listings
+        if listing.problem or listing.recovery_note
     ]
     total = sum(counts.values())
     parts = [f"**{total} episodes**"]

@@ -37,6 +37,7 @@ def recordings(state: LabelerDep) -> JSONResponse:
                 if listing is None or listing.outcome is None
                 else listing.outcome.effective_score,
                 "problem": entry.problem,
+                "recovery": None if listing is None else listing.recovery_note,
                 "recoverable": entry.recoverable,
                 "file_version": entry.file_version,
                 "progress": asdict(progress),

@@ -75,6 +75,9 @@ def test_recordings_list_conditions_progress_and_broken_files(folder: Path) -> N
         assert 0 < recovered.json()["frames_recovered"] < 12
         listing = {r["name"]: r for r in client.get("/api/recordings").json()["recordings"]}
         assert listing["copied.mcap"]["problem"] is None
+        assert listing["copied.mcap"]["recovery"].startswith("recovered")
+        assert listing["cut.mcap"]["recovery"].startswith("recovered")
+        assert listing["ep.mcap"]["recovery"] is None
         assert (folder / "copied.mcap.broken").read_bytes() == whole[: len(whole) * 2 // 3]
         assert client.post("/api/recover", json={"name": "ep.mcap"}).status_code == 422
         assert client.get("/api/recordings/junk.mcap/annotations").status_code == 422

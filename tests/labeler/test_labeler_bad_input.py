@@ -8,7 +8,6 @@ from pathlib import Path
 
 import pytest
 
-from collector.recording.catalog import list_recordings
 from labeler.annotation import MAX_BOXES_PER_FRAME
 from labeler.cli import main
 from tests.labeler_helpers import box, labeler_client, save_body
@@ -45,10 +44,10 @@ def folder_state(folder: Path) -> dict[str, bytes | str]:
 
 
 BAD_ENTRIES = {
-    "outside.mcap": ("a link to a file outside the recordings folder", False),
-    "dangling.mcap": ("a link to a file that does not exist", True),
-    "folder.mcap": ("not a file", True),
-    "loop.mcap": ("a link loop", True),
+    "outside.mcap": "a link to a file outside the recordings folder",
+    "dangling.mcap": "a link to a file that does not exist",
+    "folder.mcap": "not a file",
+    "loop.mcap": "a link loop",
 }
 
 
@@ -66,12 +65,7 @@ def make_bad_entry(folder: Path, name: str) -> None:
 @pytest.mark.parametrize("name", sorted(BAD_ENTRIES))
 def test_a_bad_entry_is_listed_as_unreadable_and_the_rest_as_usual(folder: Path, name: str) -> None:
     make_bad_entry(folder, name)
-    reason, catalog_must_list_it = BAD_ENTRIES[name]
-    if catalog_must_list_it:
-        try:
-            list_recordings(folder)
-        except OSError as error:
-            pytest.skip(f"the catalog raises for {name} ({error}); the labeler lists through it")
+    reason = BAD_ENTRIES[name]
     before = folder_state(folder)
     with labeler_client(folder) as client:
         response = client.get("/api/recordings")

@@ -23,6 +23,7 @@ from collector.recording.reader import open_recording
 from collector.sim.scene_config import SceneConfig
 from labeler.preannotate import preannotate_from_ground_truth, verify_frames
 from tests.model_helpers import TINY_NETWORK, bowl_box, write_labeled_recordings
+from tests.recording_helpers import SCENE, write_episode
 
 FRAMES = 12
 
@@ -155,3 +156,21 @@ def test_normalization_keeps_the_per_frame_motion_for_the_action_head() -> None:
     np.testing.assert_allclose(normalization.step_std_rad, steps.std())
     restored = JointNormalization.from_dict(normalization.to_dict())
     np.testing.assert_allclose(restored.step_scale, normalization.step_scale)
+
+
+def test_a_recording_that_lost_frames_trains_as_runs_without_the_gap(tmp_path: Path) -> None:
+    """Frames 10-14 missing (a damaged chunk recovery dropped): the episode is cut there, so
+    no joint history or target spans the gap, and each label stays on its frame."""
+    folder = tmp_path / "recordings"
+    kept = [*range(10), *range(15, 30)]
+    path = write_episode(folder, "gap", kept, scene_config=SCENE.to_dict())
+    preannotate_from_ground_truth(folder, path)
+    verify_frames(folder, path)
+    episodes = load_episodes(folder, TINY_NETWORK, ConditionFilter(), labeler_source(True))
+    runs = episodes.episodes
+    assert [len(run) for run in runs] == [10, 15]
+    with open_recording(path) as recording:
+        for run, offset in zip(runs, (0, 10), strict=True):
+            for i in range(len(run)):
+                np.testing.assert_array_equal(run.joints_rad[i], recording.joints(offset + i))
+            assert sorted(run.masks) == list(range(len(run)))

@@ -10,6 +10,7 @@ import pytest
 
 from collector.recording import contract
 from collector.recording.catalog import list_recordings
+from collector.recording.metadata import FrameRange, RecoveryInfo
 from collector.recording.reader import open_recording
 from collector.recording.verify import verify_recording
 from collector.recording.writer import EpisodeWriter
@@ -100,6 +101,10 @@ def test_status_and_catalog_texts(session: TeleopSession) -> None:
     session.save()
     catalog = catalog_markdown(list_recordings(session.config.folder))
     assert "**1 episodes**" in catalog and "| TG | granular | P1 | 1 |" in catalog
+    listing = list_recordings(session.config.folder)[0]
+    lost = RecoveryInfo("ep.partial.mcap", "2026-12-16T00:00:00Z", (FrameRange(140, 146),))
+    recovered = catalog_markdown([dataclasses.replace(listing, recovery=lost)])
+    assert f"- {listing.path.name}: recovered, 7 frames lost (140-146)" in recovered
     assert "Falling behind" in status_markdown("recording", 1.0, 30, 0.5, None, "")
     assert "Falling behind" not in status_markdown("recording", 1.0, 30, 1.0, None, "")
 
