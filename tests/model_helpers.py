@@ -14,6 +14,7 @@ from pathlib import Path
 import numpy as np
 
 from avil_model.config import NetworkConfig, TrainConfig
+from avil_model.training.train import RunResult, train
 from collector.recording import contract
 from collector.recording.codecs import GROUND_TRUTH_TOPICS
 from collector.recording.types import BoxPx, FoodState, SpoonTipPose
@@ -143,3 +144,10 @@ def tiny_config(recordings: Path, output: Path, **overrides: object) -> TrainCon
     }
     values.update(overrides)
     return TrainConfig(**values)  # type: ignore[arg-type]
+
+
+def train_at_camera_hz(root: Path, camera_hz: float) -> RunResult:
+    """A finished 1+1-epoch run in `root/run` on 3 recordings made at `camera_hz`."""
+    recordings = root / "recordings"
+    write_labeled_recordings(recordings, episodes=3, frames=12, camera_hz=camera_hz)
+    return train(tiny_config(recordings, root / "run", stage1_epochs=1, stage2_epochs=1))

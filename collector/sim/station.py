@@ -140,26 +140,11 @@ class SimStation:
             time_s=self.sim.time_s,
             rgb=rgb,
             joint_positions_rad=snapshot.qpos[scene.joint_qpos_adr],
-            ground_truth=self._truth(
-                snapshot.qpos,
-                snapshot.site_xpos[scene.tip_site_id],
-                snapshot.site_xmat[scene.tip_site_id].reshape(3, 3),
-                snapshot.xpos[scene.cup_body_id],
-                snapshot.xmat[scene.cup_body_id].reshape(3, 3),
-                self.sim.spoon_or_arm_touches_bowl(),
-            ),
+            ground_truth=self._truth_of(snapshot, self.sim.spoon_or_arm_touches_bowl()),
         )
 
     def ground_truth(self) -> SimGroundTruth:
-        data, scene = self.sim.data, self.scene
-        return self._truth(
-            data.qpos,
-            data.site_xpos[scene.tip_site_id],
-            data.site_xmat[scene.tip_site_id].reshape(3, 3),
-            data.xpos[scene.cup_body_id],
-            data.xmat[scene.cup_body_id].reshape(3, 3),
-            self.sim.spoon_or_arm_touches_bowl(),
-        )
+        return self._truth_of(self.sim.data, self.sim.spoon_or_arm_touches_bowl())
 
     def close(self) -> None:
         if self._worker is not None:
@@ -197,6 +182,18 @@ class SimStation:
                 )
             )
         return frames
+
+    def _truth_of(self, data: mujoco.MjData, touches_bowl: bool) -> SimGroundTruth:
+        """Ground truth of the posed state in `data`."""
+        tip, cup = self.scene.tip_site_id, self.scene.cup_body_id
+        return self._truth(
+            data.qpos,
+            data.site_xpos[tip],
+            data.site_xmat[tip].reshape(3, 3),
+            data.xpos[cup],
+            data.xmat[cup].reshape(3, 3),
+            touches_bowl,
+        )
 
     def _truth(
         self,

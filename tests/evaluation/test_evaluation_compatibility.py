@@ -17,9 +17,8 @@ from avil_model.evaluation.cli import main
 from avil_model.evaluation.compatibility import evaluated_camera, require_matching_camera
 from avil_model.evaluation.rollout import RolloutConfig
 from avil_model.evaluation.runner import RESULTS_FILE
-from avil_model.training.train import train
 from collector.sim.scene_config import SceneConfig
-from tests.model_helpers import tiny_config, write_labeled_recordings
+from tests.model_helpers import train_at_camera_hz
 
 ONE_TRIAL = [
     "--trials", "1", "--workers", "1", "--method", "avil", "--no-distractor-test",
@@ -31,11 +30,7 @@ SCENE_CAMERA = evaluated_camera(RolloutConfig(), SceneConfig())
 @pytest.fixture(scope="module")
 def checkpoint_at_15_hz(tmp_path_factory: pytest.TempPathFactory) -> Path:
     """The checkpoint of a finished 1+1-epoch run on recordings made at 15 Hz."""
-    root = tmp_path_factory.mktemp("compatibility")
-    recordings = root / "recordings"
-    write_labeled_recordings(recordings, episodes=3, frames=12, camera_hz=15.0)
-    config = tiny_config(recordings, root / "run", stage1_epochs=1, stage2_epochs=1)
-    return train(config).checkpoint
+    return train_at_camera_hz(tmp_path_factory.mktemp("compatibility"), 15.0).checkpoint
 
 
 def trained_on(checkpoint: Path, destination: Path, camera: TrainingCamera) -> Path:

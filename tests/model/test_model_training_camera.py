@@ -19,13 +19,12 @@ from avil_model.errors import CheckpointError
 from avil_model.evaluation.compatibility import checkpoint_camera
 from avil_model.network.predictor import load_predictor
 from avil_model.training import cli
-from avil_model.training.train import train
 from collector.sim.scene_config import SceneConfig
 from tests.model_helpers import (
     HEIGHT_PX,
     TINY_NETWORK,
     WIDTH_PX,
-    tiny_config,
+    train_at_camera_hz,
     write_labeled_recordings,
 )
 from tests.recording_helpers import camera
@@ -36,12 +35,7 @@ TINY_OPTIONS = ["--resolution", "32x24", "--widths", "8,8,8,8", "--device", "cpu
 @pytest.fixture(scope="module")
 def run_at_15_hz(tmp_path_factory: pytest.TempPathFactory) -> Path:
     """The run folder of a finished 1+1-epoch run on recordings made at 15 Hz."""
-    root = tmp_path_factory.mktemp("rates")
-    recordings = root / "recordings"
-    write_labeled_recordings(recordings, episodes=3, frames=12, camera_hz=15.0)
-    config = tiny_config(recordings, root / "run", stage1_epochs=1, stage2_epochs=1)
-    train(config)
-    return config.output
+    return train_at_camera_hz(tmp_path_factory.mktemp("rates"), 15.0).run_dir
 
 
 def test_the_checkpoint_records_the_rates_and_intrinsics_of_its_recordings(
