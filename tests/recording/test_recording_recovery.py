@@ -270,32 +270,26 @@ def test_a_file_recovered_by_an_earlier_avil_still_verifies(tmp_path: Path) -> N
         assert recording.metadata.recovery.describe() == "recovered"
 
 
-def test_lost_frames_that_disagree_with_their_count_are_malformed(tmp_path: Path) -> None:
+def six_frames_recovered_with(path: Path, frames_lost: str, lost_ranges: str) -> Path:
+    """A six-frame recording whose recovery record says `frames_lost` in `lost_ranges`."""
     record = {
         contract.KEY_RECOVERED: "true",
         contract.KEY_SOURCE_FILE: "x.partial.mcap",
         contract.KEY_RECOVERED_AT_UTC: "2025-01-01T00:00:00.000+00:00",
-        contract.KEY_FRAMES_LOST: "3",
-        contract.KEY_LOST_FRAME_RANGES: "2-3",
+        contract.KEY_FRAMES_LOST: frames_lost,
+        contract.KEY_LOST_FRAME_RANGES: lost_ranges,
     }
-    path = write_raw_mcap(
-        tmp_path / "x.mcap", 6, extra_metadata={contract.METADATA_RECOVERY: record}
-    )
+    return write_raw_mcap(path, 6, extra_metadata={contract.METADATA_RECOVERY: record})
+
+
+def test_lost_frames_that_disagree_with_their_count_are_malformed(tmp_path: Path) -> None:
+    path = six_frames_recovered_with(tmp_path / "x.mcap", "3", "2-3")
     with pytest.raises(RecordingError, match="frames_lost = 3 does not count the frames"):
         open_recording(path)
 
 
 def test_frames_named_lost_must_be_missing_from_the_file(tmp_path: Path) -> None:
-    record = {
-        contract.KEY_RECOVERED: "true",
-        contract.KEY_SOURCE_FILE: "x.partial.mcap",
-        contract.KEY_RECOVERED_AT_UTC: "2025-01-01T00:00:00.000+00:00",
-        contract.KEY_FRAMES_LOST: "2",
-        contract.KEY_LOST_FRAME_RANGES: "2-3",
-    }
-    path = write_raw_mcap(
-        tmp_path / "x.mcap", 6, extra_metadata={contract.METADATA_RECOVERY: record}
-    )
+    path = six_frames_recovered_with(tmp_path / "x.mcap", "2", "2-3")
     [problem] = verify_recording(path).problems
     assert problem.startswith("broken cadence: frame 2 is at 66.667 ms, expected 133.333 ms")
 
