@@ -17,7 +17,7 @@ from avil_model.evaluation.grid import METHODS, GridSpec
 from avil_model.evaluation.report import write_report
 from avil_model.evaluation.rollout import RolloutConfig
 from avil_model.evaluation.runner import EvaluationConfig, run_evaluation
-from avil_model.training.trained_conditions import trained_conditions
+from avil_model.training.trained_conditions import positions_near_training, trained_conditions
 from collector.recording import contract
 
 EXIT_BAD_INPUT = 2
@@ -68,6 +68,12 @@ def parse_config(argv: Sequence[str] | None = None) -> EvaluationConfig:
 def evaluate(config: EvaluationConfig) -> dict:
     """Run (or resume) the grid and write the report beside the results."""
     trained = trained_conditions(config.checkpoint) if config.checkpoint else {}
+    if trained:
+        near = positions_near_training(
+            trained[contract.SCENE_KEY_PLACED_BOWL_XY], config.grid.conditions.positions_m
+        )
+        position = contract.SCENE_KEY_POSITION
+        trained[position] = sorted({*trained[position], *near})
     rows = run_evaluation(config)
     return write_report(rows, trained, config.output, [_DETECTOR_NOTE])
 

@@ -9,10 +9,11 @@ from __future__ import annotations
 
 import hashlib
 import itertools
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, field
 from typing import Any
 
-from collector.sim.conditions import BOWLS, FOODS, POSITIONS_M, lookup
+from collector.sim.conditions import PAPER_CONDITIONS, ConditionSet, lookup
+from collector.sim.scene_config import SceneConfig
 
 METHODS: tuple[str, ...] = ("avil", "baseline")
 DISTRACTOR_TEST_BOWL = "TG"
@@ -30,6 +31,20 @@ class Trial:
     distractors: bool
     trial_index: int
     seed: int  # scene seed: bowl jitter, food packing, distractor placement
+    conditions: ConditionSet = field(
+        default_factory=lambda: PAPER_CONDITIONS, compare=False, repr=False
+    )
+
+    def scene_config(self) -> SceneConfig:
+        """The scene this trial runs in."""
+        return SceneConfig(
+            bowl=self.bowl,
+            food=self.food,
+            position=self.position,
+            distractors=self.distractors,
+            seed=self.seed,
+            conditions=self.conditions,
+        )
 
     @property
     def key(self) -> str:
@@ -38,12 +53,16 @@ class Trial:
         return f"{self.method}/{self.bowl}/{self.food}/{self.position}/{scene}/{self.trial_index}"
 
     def to_dict(self) -> dict[str, Any]:
-        return asdict(self)
+        """The trial's row fields: its condition names, not the whole condition set."""
+        row = asdict(self)
+        del row["conditions"]
+        return row
 
 
 @dataclass(frozen=True)
 class GridSpec:
-    """Which conditions and how many trials of each; empty tuples mean every name."""
+    """Which conditions and how many trials of each; empty tuples mean every name of
+    `conditions`."""
 
     methods: tuple[str, ...] = METHODS
     bowls: tuple[str, ...] = ()
@@ -52,15 +71,16 @@ class GridSpec:
     trials: int = 5
     distractor_test: bool = True
     base_seed: int = 0
+    conditions: ConditionSet = field(default_factory=lambda: PAPER_CONDITIONS)
 
     def __post_init__(self) -> None:
         if self.trials < 1:
             raise ValueError(f"trials must be at least 1, got {self.trials}")
         for kind, names, table in (
             ("method", self.methods, dict.fromkeys(METHODS)),
-            ("bowl", self.bowls, BOWLS),
-            ("food", self.foods, FOODS),
-            ("position", self.positions, POSITIONS_M),
+            ("bowl", self.bowls, self.conditions.bowls),
+            ("food", self.foods, self.conditions.foods),
+            ("position", self.positions, self.conditions.positions_m),
         ):
             for name in names:
                 lookup(kind, name, table)
@@ -76,9 +96,9 @@ def scene_seed(base_seed: int, bowl: str, food: str, position: str, trial_index:
 
 def build_grid(spec: GridSpec) -> list[Trial]:
     """Every trial the spec names, main grid first, then the distractor scenes."""
-    bowls = spec.bowls or tuple(BOWLS)
-    foods = spec.foods or tuple(FOODS)
-    positions = spec.positions or tuple(POSITIONS_M)
+    bowls = spec.bowls or tuple(spec.conditions.bowls)
+    foods = spec.foods or tuple(spec.conditions.foods)
+    positions = spec.positions or tuple(spec.conditions.positions_m)
     scenes = [
         (bowl, food, position, False)
         for bowl, food, position in itertools.product(bowls, foods, positions)
@@ -98,6 +118,7 @@ def build_grid(spec: GridSpec) -> list[Trial]:
             distractors=distractors,
             trial_index=index,
             seed=scene_seed(spec.base_seed, bowl, food, position, index),
+            conditions=spec.conditions,
         )
         for method in spec.methods
         for bowl, food, position, distractors in scenes

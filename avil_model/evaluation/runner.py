@@ -23,7 +23,6 @@ from avil_model.evaluation.grid import GridSpec, Trial, build_grid
 from avil_model.evaluation.rollout import Policy, RolloutConfig, TrialResult, run_rollout
 from collector.sim.feeding_sim import FeedingSim
 from collector.sim.scene import Scene, build_scene
-from collector.sim.scene_config import SceneConfig
 from collector.sim.station import SimStation
 
 RESULTS_FILE = "results.jsonl"
@@ -88,15 +87,7 @@ def _policy_for(method: str, scene: Scene) -> Policy:
 def run_trial(trial: Trial) -> dict[str, Any]:
     """Run one trial in this process, on a fresh simulated station, and return its row."""
     rollout = _worker_rollout or RolloutConfig()
-    scene = build_scene(
-        SceneConfig(
-            bowl=trial.bowl,
-            food=trial.food,
-            position=trial.position,
-            distractors=trial.distractors,
-            seed=trial.seed,
-        )
-    )
+    scene = build_scene(trial.scene_config())
     with SimStation(FeedingSim(scene), rollout.camera_hz) as station:
         result: TrialResult = run_rollout(
             station, _policy_for(trial.method, scene), rollout, _worker_strips.get(trial.key)

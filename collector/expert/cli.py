@@ -1,6 +1,8 @@
 """`avil-demos`: make scripted-expert demonstrations headless, over named conditions.
 
     avil-demos recordings/ --episodes 15 --bowls TG --foods granular --positions P1 P2 P3
+    avil-demos recordings/ --episodes 30 --region            # bowls over the table region
+    avil-demos recordings/ --conditions lab.toml --bowls soup_bowl --positions near_left
 
 A thin layer over `collector.expert.demos.make_demos`. Prints the score distribution per
 condition and writes it beside the recordings. Exit codes: 0 success, 2 bad input (one
@@ -14,11 +16,19 @@ import sys
 from collections.abc import Sequence
 from pathlib import Path
 
-from collector.expert.demos import SUMMARY_FILE, DemosConfig, DemosSummary, make_demos
+from collector.expert.demos import (
+    REGION_LAYOUTS,
+    SUMMARY_FILE,
+    DemosConfig,
+    DemosSummary,
+    make_demos,
+)
 from collector.expert.scripted_expert import ExpertConfig
 from collector.recording import contract
 from collector.recording.stop_signals import handle_stop_signals
 from collector.recording.types import RecordingError
+from collector.sim.condition_file import conditions_from_file
+from collector.sim.table_region import TableRegion
 
 PROGRAM = "avil-demos"
 
@@ -38,6 +48,11 @@ def main(argv: Sequence[str] | None = None) -> int:
             expert=ExpertConfig(
                 still_s=arguments.still_s, hold_s=arguments.hold_s, push_rad=arguments.push_rad
             ),
+            region=_region(arguments),
+            region_layout=arguments.region_layout,
+            lattice_spacing_m=arguments.lattice_spacing_m,
+            distractor_set=arguments.distractor_set,
+            conditions=conditions_from_file(arguments.conditions),
         )
         with handle_stop_signals():
             summary = make_demos(config, progress=not arguments.quiet)
@@ -76,21 +91,90 @@ def format_summary(summary: DemosSummary) -> str:
     return "\n".join(lines)
 
 
+def _region(arguments: argparse.Namespace) -> TableRegion | None:
+    if not arguments.region:
+        return None
+    return TableRegion(
+        radius_range_m=tuple(arguments.region_radius_m),
+        bearing_range_deg=tuple(arguments.region_bearing_deg),
+    )
+
+
 def _parser() -> argparse.ArgumentParser:
     defaults = DemosConfig(folder=contract.DEFAULT_RECORDINGS_DIR)
-    parser = argparse.ArgumentParser(prog=PROGRAM, description=__doc__.splitlines()[0])
-    parser.add_argument("folder", nargs="?", type=Path, default=defaults.folder)
-    parser.add_argument("--episodes", type=int, default=defaults.episodes)
-    parser.add_argument("--bowls", nargs="+", default=list(defaults.bowls), metavar="BOWL")
-    parser.add_argument("--foods", nargs="+", default=list(defaults.foods), metavar="FOOD")
-    parser.add_argument(
-        "--positions", nargs="+", default=list(defaults.positions), metavar="POSITION"
+    region = TableRegion()
+    parser = argparse.ArgumentParser(
+        prog=PROGRAM,
+        description=__doc__.splitlines()[0],
+        formatter_class=argparse.ArgumentDefaultsHelpFormatter,
     )
     parser.add_argument(
-        "--distractors", default=defaults.distractors, help="off, on or both (default: off)"
+        "folder", nargs="?", type=Path, default=defaults.folder, help="the recordings folder"
+    )
+    parser.add_argument("--episodes", type=int, default=defaults.episodes, help="episodes to make")
+    parser.add_argument(
+        "--bowls", nargs="+", default=list(defaults.bowls), metavar="BOWL", help="bowl names"
     )
     parser.add_argument(
-        "--seed", type=int, default=defaults.seed, help="episode i uses scene seed SEED + i"
+        "--foods", nargs="+", default=list(defaults.foods), metavar="FOOD", help="food names"
+    )
+    parser.add_argument(
+        "--positions",
+        nargs="+",
+        default=list(defaults.positions),
+        metavar="POSITION",
+        help="named bowl positions (ignored with --region)",
+    )
+    parser.add_argument(
+        "--conditions",
+        type=Path,
+        metavar="TOML",
+        help="a file of your own bowls, foods, positions and distractor sets, added to the paper's",
+    )
+    parser.add_argument(
+        "--region",
+        action="store_true",
+        help="place each episode's bowl at its own point of a table region instead of at "
+        "--positions",
+    )
+    parser.add_argument(
+        "--region-radius-m",
+        nargs=2,
+        type=float,
+        default=list(region.radius_range_m),
+        metavar=("NEAR", "FAR"),
+        help="the region's distance from the robot base (m)",
+    )
+    parser.add_argument(
+        "--region-bearing-deg",
+        nargs=2,
+        type=float,
+        default=list(region.bearing_range_deg),
+        metavar=("FROM", "TO"),
+        help="the region's bearing from the robot's +x axis towards +y (degrees); the paper's "
+        "P2 is at 17, P1 at 90, P3 at 131",
+    )
+    parser.add_argument(
+        "--region-layout",
+        choices=REGION_LAYOUTS,
+        default=defaults.region_layout,
+        help="uniform over the region's area, or a lattice's points in a seeded order",
+    )
+    parser.add_argument(
+        "--lattice-spacing-m",
+        type=float,
+        default=defaults.lattice_spacing_m,
+        help="distance between lattice points (m)",
+    )
+    parser.add_argument("--distractors", default=defaults.distractors, help="off, on or both")
+    parser.add_argument(
+        "--distractor-set", default=defaults.distractor_set, help="the props placed"
+    )
+    parser.add_argument(
+        "--seed",
+        type=int,
+        default=defaults.seed,
+        help="episode i uses scene seed SEED + i; the region's points are drawn from it",
     )
     parser.add_argument(
         "--jitter-m", type=float, default=defaults.jitter_m, help="bowl placement jitter (± m)"

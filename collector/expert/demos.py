@@ -2,10 +2,14 @@
 
 Episode i goes to condition i modulo the grid size (bowls x foods x positions x distractor
 settings, in that nesting order) with scene seed `seed + i`, so N episodes spread evenly
-and the same config makes the same episodes. Each episode is one recording named
-`expert_<bowl>_<food>_<position>[_distractors]_seed<seed>.mcap` in the folder; partial
-files a crash left there are recovered first. The score distribution per condition is
-written beside the recordings as `SUMMARY_FILE` (JSON).
+and the same config makes the same episodes. With a table region instead of named positions,
+episode i's bowl stands at its own point of the region (position name `region` in its
+metadata, the point itself in the metadata's condition set): uniform over the region's area,
+or the points of a lattice over it taken in a seeded order, each jittered by `jitter_m`.
+Each episode is one recording named
+`expert_<bowl>_<food>_<position>[_distractors]_seed<seed>.mcap` in the folder; partial files
+a crash left there are recovered first. The score distribution per condition is written
+beside the recordings as `SUMMARY_FILE` (JSON).
 """
 
 from __future__ import annotations
@@ -18,14 +22,16 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+import numpy as np
 from tqdm import tqdm
 
 from collector.expert.scripted_expert import ExpertConfig, ExpertEpisode, record_expert_episode
 from collector.recording import contract
 from collector.recording.recovery import RecoveryResult, recover_folder
-from collector.sim.conditions import BOWLS, FOODS, POSITIONS_M, lookup
+from collector.sim.conditions import PAPER_CONDITIONS, ConditionSet, lookup
 from collector.sim.ik import SpoonIK
 from collector.sim.scene_config import SceneConfig
+from collector.sim.table_region import TableRegion
 
 SUMMARY_FILE = "demos_summary.json"
 DISTRACTOR_SETTINGS: dict[str, tuple[bool, ...]] = {
@@ -34,6 +40,8 @@ DISTRACTOR_SETTINGS: dict[str, tuple[bool, ...]] = {
     "both": (False, True),
 }
 SCORES: tuple[float, ...] = (1.0, 0.7, 0.0)  # the paper's success scores
+REGION_POSITION = "region"  # the position name of an episode placed in a table region
+REGION_LAYOUTS: tuple[str, ...] = ("uniform", "lattice")
 
 
 @dataclass(frozen=True)
@@ -59,52 +67,82 @@ class DemosConfig:
 
     folder: Path  # the recordings folder; created if missing
     episodes: int = 15
-    bowls: tuple[str, ...] = ("TG",)  # names in conditions.BOWLS
-    foods: tuple[str, ...] = ("granular",)  # names in conditions.FOODS
-    positions: tuple[str, ...] = ("P1", "P2", "P3")  # names in conditions.POSITIONS_M
+    bowls: tuple[str, ...] = ("TG",)  # bowl names of `conditions`
+    foods: tuple[str, ...] = ("granular",)  # food names of `conditions`
+    positions: tuple[str, ...] = ("P1", "P2", "P3")  # position names; unused with `region`
     distractors: str = "off"  # a key of DISTRACTOR_SETTINGS
     seed: int = 0  # episode i has scene seed `seed + i`
     jitter_m: float = 0.02  # bowl placement jitter, ± metres in x and y
     expert: ExpertConfig = dataclasses.field(default_factory=ExpertConfig)
+    region: TableRegion | None = None  # bowls over this region instead of at `positions`
+    region_layout: str = "uniform"  # one of REGION_LAYOUTS
+    lattice_spacing_m: float = 0.08  # distance between lattice points (region_layout lattice)
+    distractor_set: str = "paper"  # the props placed when distractors are on
+    conditions: ConditionSet = dataclasses.field(default_factory=lambda: PAPER_CONDITIONS)
 
     def __post_init__(self) -> None:
         if self.episodes < 1:
             raise ValueError(f"episodes must be >= 1, got {self.episodes}")
         for kind, names, table in (
-            ("bowl", self.bowls, BOWLS),
-            ("food", self.foods, FOODS),
-            ("position", self.positions, POSITIONS_M),
+            ("bowl", self.bowls, self.conditions.bowls),
+            ("food", self.foods, self.conditions.foods),
+            ("position", self.positions, self.conditions.positions_m),
         ):
+            if kind == "position" and self.region is not None:
+                continue
             if not names:
                 raise ValueError(f"name at least one {kind}")
             for name in names:
                 lookup(kind, name, table)
         lookup("distractors setting", self.distractors, DISTRACTOR_SETTINGS)
+        self.conditions.distractor_set(self.distractor_set)
+        lookup("region layout", self.region_layout, dict.fromkeys(REGION_LAYOUTS))
+        if self.lattice_spacing_m <= 0:
+            raise ValueError(f"lattice spacing must be > 0 m, got {self.lattice_spacing_m:g}")
         if self.seed < 0:
             raise ValueError(f"seed must be >= 0, got {self.seed}")
 
     def grid(self) -> list[Condition]:
+        positions = self.positions if self.region is None else (REGION_POSITION,)
         return [
             Condition(*cell)
             for cell in itertools.product(
-                self.bowls, self.foods, self.positions, DISTRACTOR_SETTINGS[self.distractors]
+                self.bowls, self.foods, positions, DISTRACTOR_SETTINGS[self.distractors]
             )
         ]
+
+    def region_points_m(self) -> np.ndarray:
+        """(episodes, 2) nominal bowl centre of each episode in the region (seeded)."""
+        if self.region is None:
+            raise ValueError("no table region to place bowls in")
+        rng = np.random.default_rng(self.seed)
+        if self.region_layout == "uniform":
+            return self.region.uniform_points(self.episodes, rng)
+        lattice = self.region.lattice_points(self.lattice_spacing_m)
+        order = rng.permutation(len(lattice))
+        return lattice[order[np.arange(self.episodes) % len(lattice)]]
 
     def planned_episodes(self) -> list[tuple[Condition, SceneConfig, str]]:
         """(condition, scene config, recording name) of every episode, in order."""
         grid = self.grid()
+        points = None if self.region is None else self.region_points_m()
         planned = []
         for index in range(self.episodes):
             condition = grid[index % len(grid)]
             seed = self.seed + index
+            conditions = self.conditions
+            if points is not None:
+                xy = (float(points[index, 0]), float(points[index, 1]))
+                conditions = conditions.with_positions({REGION_POSITION: xy})
             scene_config = SceneConfig(
                 bowl=condition.bowl,
                 food=condition.food,
                 position=condition.position,
                 distractors=condition.distractors,
+                distractor_set=self.distractor_set,
                 jitter_m=self.jitter_m,
                 seed=seed,
+                conditions=conditions,
             )
             name = f"expert_{condition.label.replace('/', '_')}_seed{seed:04d}"
             planned.append((condition, scene_config, name))

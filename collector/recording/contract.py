@@ -40,6 +40,9 @@ SCENE_KEY_POSITION = "position"
 SCENE_KEY_DISTRACTORS = "distractors"
 CONDITION_KEYS: tuple[str, ...] = (SCENE_KEY_BOWL, SCENE_KEY_FOOD, SCENE_KEY_POSITION)
 """The conditions an episode is filed under: bowl, food, position."""
+SCENE_KEY_PLACED_BOWL_XY = "placed_bowl_xy_m"
+"""Where the bowl's centre stood on the table, [x, y] metres in the robot base frame, after
+the placement jitter: optional (a station that does not know it leaves it out)."""
 
 FORMAT_VERSION: int = 1
 """The recording format this code writes. Bump it when the contract changes."""

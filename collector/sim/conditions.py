@@ -7,9 +7,10 @@ table, +z up.
 
 from __future__ import annotations
 
+import dataclasses
 from collections.abc import Mapping
 from dataclasses import dataclass
-from typing import TypeVar
+from typing import Any, TypeVar
 
 
 @dataclass(frozen=True)
@@ -150,6 +151,9 @@ POSITIONS_M: dict[str, tuple[float, float]] = {
 """Nominal bowl centre (x, y) on the table for each named position, world frame."""
 
 DISTRACTORS: tuple[str, ...] = ("water_bottle", "apple", "jelly_jar", "knife")
+"""The kitchen props the scene can place; the paper's distractor test uses all four."""
+
+PAPER_DISTRACTOR_SET = "paper"
 
 _Value = TypeVar("_Value")
 
@@ -161,3 +165,101 @@ def lookup(kind: str, name: str, table: Mapping[str, _Value]) -> _Value:
     except KeyError:
         valid = ", ".join(table)
         raise ValueError(f"unknown {kind} {name!r}; valid: {valid}") from None
+
+
+@dataclass(frozen=True)
+class ConditionSet:
+    """Named bowls, foods, bowl positions (x, y on the table) and distractor sets.
+
+    `PAPER_CONDITIONS` holds the paper's; `collector.sim.condition_file.load_conditions`
+    adds a lab's own from a TOML file. A scene names one entry of each kind.
+    """
+
+    bowls: dict[str, BowlSpec]
+    foods: dict[str, FoodSpec]
+    positions_m: dict[str, tuple[float, float]]
+    distractor_sets: dict[str, tuple[str, ...]]  # name -> props of DISTRACTORS
+
+    def bowl(self, name: str) -> BowlSpec:
+        return lookup("bowl", name, self.bowls)
+
+    def food(self, name: str) -> FoodSpec:
+        return lookup("food", name, self.foods)
+
+    def position_m(self, name: str) -> tuple[float, float]:
+        return lookup("position", name, self.positions_m)
+
+    def distractor_set(self, name: str) -> tuple[str, ...]:
+        return lookup("distractor set", name, self.distractor_sets)
+
+    def merged(self, other: ConditionSet) -> ConditionSet:
+        """This set with `other`'s entries added; an entry of `other` replaces one of the
+        same name."""
+        return ConditionSet(
+            bowls={**self.bowls, **other.bowls},
+            foods={**self.foods, **other.foods},
+            positions_m={**self.positions_m, **other.positions_m},
+            distractor_sets={**self.distractor_sets, **other.distractor_sets},
+        )
+
+    def with_positions(self, positions_m: Mapping[str, tuple[float, float]]) -> ConditionSet:
+        """This set with more named points (a sweep's grid, a demo's placement)."""
+        return dataclasses.replace(self, positions_m={**self.positions_m, **positions_m})
+
+    def with_bowls(self, bowls: Mapping[str, BowlSpec]) -> ConditionSet:
+        return dataclasses.replace(self, bowls={**self.bowls, **bowls})
+
+    def only(self, bowl: str, food: str, position: str, distractor_set: str) -> ConditionSet:
+        """The entries one scene uses: what its recording's metadata carries."""
+        return ConditionSet(
+            bowls={bowl: self.bowl(bowl)},
+            foods={food: self.food(food)},
+            positions_m={position: self.position_m(position)},
+            distractor_sets={distractor_set: self.distractor_set(distractor_set)},
+        )
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-ready: specs as dicts, tuples as lists."""
+        return {
+            "bowls": {name: dataclasses.asdict(spec) for name, spec in self.bowls.items()},
+            "foods": {name: dataclasses.asdict(spec) for name, spec in self.foods.items()},
+            "positions_m": {name: list(xy) for name, xy in self.positions_m.items()},
+            "distractor_sets": {name: list(props) for name, props in self.distractor_sets.items()},
+        }
+
+    @classmethod
+    def from_dict(cls, values: Mapping[str, Any]) -> ConditionSet:
+        """Inverse of `to_dict`."""
+        return cls(
+            bowls={
+                name: BowlSpec(**lists_as_tuples(spec))
+                for name, spec in values.get("bowls", {}).items()
+            },
+            foods={
+                name: FoodSpec(**lists_as_tuples(spec))
+                for name, spec in values.get("foods", {}).items()
+            },
+            positions_m={
+                name: (float(xy[0]), float(xy[1]))
+                for name, xy in values.get("positions_m", {}).items()
+            },
+            distractor_sets={
+                name: tuple(props) for name, props in values.get("distractor_sets", {}).items()
+            },
+        )
+
+
+def lists_as_tuples(values: Mapping[str, Any]) -> dict[str, Any]:
+    """`values` with list values as tuples: a frozen spec's fields read back from JSON."""
+    return {
+        key: tuple(value) if isinstance(value, list) else value for key, value in values.items()
+    }
+
+
+PAPER_CONDITIONS = ConditionSet(
+    bowls=dict(BOWLS),
+    foods=dict(FOODS),
+    positions_m=dict(POSITIONS_M),
+    distractor_sets={PAPER_DISTRACTOR_SET: DISTRACTORS},
+)
+"""The paper's bowls, foods, positions and its one distractor set."""

@@ -12,7 +12,6 @@ import mujoco
 import numpy as np
 
 from collector.sim import collision
-from collector.sim.conditions import DISTRACTORS
 
 _FOOTPRINT_RADIUS_M = {"water_bottle": 0.035, "apple": 0.042, "jelly_jar": 0.042, "knife": 0.11}
 _CANDIDATE_SPOTS_M = np.array(
@@ -26,6 +25,7 @@ _ROBOT_BASE_CLEARANCE_M = 0.22
 
 
 def place_distractors(
+    props: tuple[str, ...],
     bowl_xy_m: np.ndarray,
     bowl_radius_m: float,
     start_tip_xy_m: np.ndarray,
@@ -33,12 +33,12 @@ def place_distractors(
     in_view: Callable[[np.ndarray], bool],
     rng: np.random.Generator,
 ) -> dict[str, np.ndarray]:
-    """Pick a free table spot (x, y) in the camera's view for each distractor, deterministic
-    for `rng`; a distractor with no free spot is left out."""
+    """Pick a free table spot (x, y) in the camera's view for each of `props` (names of
+    `conditions.DISTRACTORS`), deterministic for `rng`; a prop with no free spot is left out."""
     spots = _CANDIDATE_SPOTS_M[rng.permutation(len(_CANDIDATE_SPOTS_M))]
     placed: dict[str, np.ndarray] = {}
     taken: list[tuple[np.ndarray, float]] = [(bowl_xy_m, bowl_radius_m + 0.04)]
-    for name in DISTRACTORS:
+    for name in props:
         footprint = _FOOTPRINT_RADIUS_M[name]
         for spot in spots:
             clear_of_taken = all(

@@ -25,7 +25,7 @@ from collector.sim.camera import (
     project_points,
     rotation_world_mujoco_camera,
 )
-from collector.sim.conditions import BOWLS, FOODS, POSITIONS_M, BowlSpec, FoodSpec, lookup
+from collector.sim.conditions import BowlSpec, FoodSpec
 from collector.sim.distractors import add_distractors, place_distractors
 from collector.sim.food import FOOD_PIECE_PREFIX, add_food, piece_count
 from collector.sim.robot import FLANGE_BODY, FLANGE_SITE, START_QPOS_RAD, load_ur5e_spec
@@ -68,9 +68,9 @@ class Scene:
 
 def build_scene(config: SceneConfig) -> Scene:
     """Build the scene `config` names; raises a one-line ValueError on bad names or MJCF."""
-    bowl = lookup("bowl", config.bowl, BOWLS)
-    food = lookup("food", config.food, FOODS)
-    nominal_xy = np.array(lookup("position", config.position, POSITIONS_M))
+    bowl = config.conditions.bowl(config.bowl)
+    food = config.conditions.food(config.food)
+    nominal_xy = np.array(config.conditions.position_m(config.position))
     rng = np.random.default_rng(config.seed)
     bowl_xy = nominal_xy + rng.uniform(-config.jitter_m, config.jitter_m, size=2)
     spoon = SpoonSpec()
@@ -85,6 +85,7 @@ def build_scene(config: SceneConfig) -> Scene:
     distractor_xy: dict[str, np.ndarray] = {}
     if config.distractors:
         distractor_xy = place_distractors(
+            config.conditions.distractor_set(config.distractor_set),
             bowl_xy,
             bowl.top_radius_m,
             _start_tip_xy_m(config.robot_mjcf),

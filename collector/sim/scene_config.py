@@ -8,7 +8,12 @@ from pathlib import Path
 from typing import Any
 
 from collector.recording.contract import DEFAULT_CONTROL_HZ
-from collector.sim.conditions import BOWLS, FOODS, POSITIONS_M, lookup
+from collector.sim.conditions import (
+    PAPER_CONDITIONS,
+    PAPER_DISTRACTOR_SET,
+    ConditionSet,
+    lists_as_tuples,
+)
 
 
 @dataclass(frozen=True)
@@ -37,13 +42,17 @@ class CameraConfig:
 
 @dataclass(frozen=True)
 class SceneConfig:
-    """The named conditions of one episode; `build_scene` turns it into a MuJoCo model."""
+    """The named conditions of one episode; `build_scene` turns it into a MuJoCo model.
 
-    bowl: str = "TG"  # one of conditions.BOWLS
-    food: str = "granular"  # one of conditions.FOODS
-    position: str = "P1"  # one of conditions.POSITIONS_M
+    Names refer to `conditions`: the paper's by default, or a set loaded from a TOML file.
+    """
+
+    bowl: str = "TG"  # a bowl of `conditions`
+    food: str = "granular"  # a food of `conditions`
+    position: str = "P1"  # a position of `conditions`: the bowl centre's nominal (x, y)
     jitter_m: float = 0.02  # bowl placed uniformly within ±jitter_m of the position, x and y
-    distractors: bool = False  # water bottle, apple, jelly jar and knife on the table
+    distractors: bool = False  # the props of `distractor_set` on the table
+    distractor_set: str = PAPER_DISTRACTOR_SET  # a distractor set of `conditions`
     seed: int = 0  # drives jitter, distractor placement and food packing
     camera: CameraConfig = dataclasses.field(default_factory=CameraConfig)
     score: ScoreThresholds = dataclasses.field(default_factory=ScoreThresholds)
@@ -51,11 +60,10 @@ class SceneConfig:
     food_pieces: int | None = None  # override the food's piece count; None: fill to its depth
     control_rate_hz: float = DEFAULT_CONTROL_HZ  # joint-target updates per simulated second
     physics_substeps: int = 8  # physics steps per control tick (timestep = 1/(rate*substeps))
+    conditions: ConditionSet = dataclasses.field(default_factory=lambda: PAPER_CONDITIONS)
 
     def __post_init__(self) -> None:
-        lookup("bowl", self.bowl, BOWLS)
-        lookup("food", self.food, FOODS)
-        lookup("position", self.position, POSITIONS_M)
+        self.conditions.only(self.bowl, self.food, self.position, self.distractor_set)
         if self.jitter_m < 0:
             raise ValueError(f"jitter_m must be >= 0, got {self.jitter_m}")
         if self.food_pieces is not None and self.food_pieces < 0:
@@ -68,8 +76,11 @@ class SceneConfig:
         return 1.0 / (self.control_rate_hz * self.physics_substeps)
 
     def to_dict(self) -> dict[str, Any]:
-        """A JSON-ready dict (paths as strings) for metadata and configs on disk."""
-        as_dict = dataclasses.asdict(self)
+        """A JSON-ready dict (paths as strings) for metadata and configs on disk. Of the
+        condition set it keeps the entries this scene uses, so a recording describes its
+        own bowl, food, position and props."""
+        used = self.conditions.only(self.bowl, self.food, self.position, self.distractor_set)
+        as_dict = dataclasses.asdict(dataclasses.replace(self, conditions=used))
         as_dict["robot_mjcf"] = None if self.robot_mjcf is None else str(self.robot_mjcf)
         return as_dict
 
@@ -82,15 +93,13 @@ class SceneConfig:
             raise ValueError(f"unknown scene config keys: {', '.join(unknown)}")
         values = dict(values)
         if "camera" in values:
-            values["camera"] = CameraConfig(**_tuples(values["camera"]))
+            values["camera"] = CameraConfig(**lists_as_tuples(values["camera"]))
         if "score" in values:
             values["score"] = ScoreThresholds(**values["score"])
+        if "conditions" in values:
+            values["conditions"] = PAPER_CONDITIONS.merged(
+                ConditionSet.from_dict(values["conditions"])
+            )
         if values.get("robot_mjcf") is not None:
             values["robot_mjcf"] = Path(values["robot_mjcf"])
         return cls(**values)
-
-
-def _tuples(values: dict[str, Any]) -> dict[str, Any]:
-    return {
-        key: tuple(value) if isinstance(value, list) else value for key, value in values.items()
-    }

@@ -23,7 +23,7 @@ from typing import Any
 import mujoco
 import numpy as np
 
-from collector.recording.contract import DEFAULT_CAMERA_HZ
+from collector.recording import contract
 from collector.recording.types import BoxPx, CameraIntrinsics, FoodState, SpoonTipPose
 from collector.sim.bowl import rim_height_m
 from collector.sim.bowl_box import bowl_box_px
@@ -60,7 +60,7 @@ class SimCameraFrame:
 class SimStation:
     """Steps `sim` with joint targets, renders its camera, knows its ground truth."""
 
-    def __init__(self, sim: FeedingSim, camera_hz: float = DEFAULT_CAMERA_HZ) -> None:
+    def __init__(self, sim: FeedingSim, camera_hz: float = contract.DEFAULT_CAMERA_HZ) -> None:
         if camera_hz <= 0:
             raise ValueError(f"camera_hz must be > 0, got {camera_hz}")
         self.sim = sim
@@ -90,7 +90,9 @@ class SimStation:
 
     @property
     def conditions(self) -> dict[str, Any]:
-        return self.scene.config.to_dict()
+        """The scene config, and where the bowl stands after its placement jitter."""
+        placed_xy_m = [float(value) for value in self.scene.bowl_xy_m]
+        return {**self.scene.config.to_dict(), contract.SCENE_KEY_PLACED_BOWL_XY: placed_xy_m}
 
     @property
     def time_s(self) -> float:
