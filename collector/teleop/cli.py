@@ -2,15 +2,19 @@
 
     avil-collect                                  # http://127.0.0.1:8080/
     avil-collect recordings/ --port 9000
+    avil-collect --conditions lab.toml --bowl soup_bowl --position near_left
     avil-collect --host 0.0.0.0 --allow-remote --public-host robot-pc.lan \
         --token "$(openssl rand -hex 16)"        # http://robot-pc.lan:8080/?token=...
 
 Starts the teleop page on the default scene (or the one the options name), prints its URL
-and serves until Ctrl-C. The page answers only requests that name it in `Host` and, from a
-browser, come from its own origin (`collector.teleop.access`). It binds loopback unless
-`--allow-remote` is given, which also needs a `--token` every request must carry; a remote
-browser reaches it by the bound address, this machine's name or a `--public-host`. Exit code
-2 on bad input or a taken port (one line on stderr, no traceback).
+and serves until Ctrl-C. `--conditions` adds a lab's own bowls, foods, positions and
+distractor sets (`collector.sim.condition_file`) to the paper's: the options and the page's
+dropdowns then name those too. The page answers only requests that name it in `Host` and,
+from a browser, come from its own origin (`collector.teleop.access`). It binds loopback
+unless `--allow-remote` is given, which also needs a `--token` every request must carry; a
+remote browser reaches it by the bound address, this machine's name or a `--public-host`.
+Exit code 2 on bad input (a bad conditions file, a name it lacks) or a taken port (one line
+on stderr, no traceback).
 """
 
 from __future__ import annotations
@@ -23,7 +27,7 @@ from pathlib import Path
 
 from collector.recording import contract
 from collector.recording.types import RecordingError
-from collector.sim.conditions import BOWLS, FOODS, POSITIONS_M
+from collector.sim.condition_file import conditions_from_file
 from collector.sim.scene_config import SceneConfig
 from collector.teleop.access import MIN_TOKEN_CHARS, is_loopback
 from collector.teleop.server import LOOPBACK_HOST, TeleopServer, TeleopServerConfig
@@ -63,8 +67,8 @@ def main(argv: Sequence[str] | None = None) -> int:
 
 
 def config_from_arguments(arguments: argparse.Namespace) -> TeleopServerConfig:
-    """The server config the options describe; a remote host without the flag and a token
-    is an error."""
+    """The server config the options describe; a remote host without the flag and a token,
+    a bad conditions file and a condition name outside it are errors."""
     if not is_loopback(arguments.host):
         if not arguments.allow_remote:
             raise ValueError(
@@ -82,7 +86,9 @@ def config_from_arguments(arguments: argparse.Namespace) -> TeleopServerConfig:
         food=arguments.food,
         position=arguments.position,
         distractors=arguments.distractors,
+        distractor_set=arguments.distractor_set,
         seed=arguments.seed,
+        conditions=conditions_from_file(arguments.conditions),
     )
     return TeleopServerConfig(
         session=SessionConfig(folder=arguments.folder, operator=arguments.operator),
@@ -126,10 +132,29 @@ def _parser() -> argparse.ArgumentParser:
         help="a name remote browsers use for this machine (repeatable)",
     )
     parser.add_argument("--operator", default="operator", help="your name, in each recording")
-    parser.add_argument("--bowl", choices=tuple(BOWLS), default=defaults.bowl)
-    parser.add_argument("--food", choices=tuple(FOODS), default=defaults.food)
-    parser.add_argument("--position", choices=tuple(POSITIONS_M), default=defaults.position)
+    parser.add_argument(
+        "--conditions",
+        type=Path,
+        metavar="TOML",
+        help="a file of your own bowls, foods, positions and distractor sets, added to the paper's",
+    )
+    for option, default in (
+        ("bowl", defaults.bowl),
+        ("food", defaults.food),
+        ("position", defaults.position),
+    ):
+        parser.add_argument(
+            f"--{option}",
+            default=default,
+            help=f"the first scene's {option}: a name of the paper's or the --conditions "
+            "file's (default: %(default)s)",
+        )
     parser.add_argument("--distractors", action="store_true", help="objects beside the bowl")
+    parser.add_argument(
+        "--distractor-set",
+        default=defaults.distractor_set,
+        help="the props --distractors places (default: %(default)s)",
+    )
     parser.add_argument("--seed", type=int, default=defaults.seed)
     return parser
 

@@ -19,7 +19,6 @@ import viser
 from collector.recording.catalog import RecordingListing
 from collector.recording.contract import JOINT_NAMES
 from collector.recording.recovery import RecoveryResult
-from collector.sim.conditions import BOWLS, FOODS, POSITIONS_M
 from collector.sim.scene_config import SceneConfig
 
 
@@ -72,6 +71,7 @@ class TeleopGui:
     food: viser.GuiDropdownHandle
     position: viser.GuiDropdownHandle
     distractors: viser.GuiCheckboxHandle
+    distractor_set: viser.GuiDropdownHandle
     seed: viser.GuiNumberHandle
     randomise: viser.GuiCheckboxHandle
     toggle_button: viser.GuiButtonHandle
@@ -82,13 +82,15 @@ class TeleopGui:
     catalog: viser.GuiMarkdownHandle
 
     def scene_config(self, base: SceneConfig) -> SceneConfig:
-        """`base` with the conditions chosen on the page."""
+        """`base` with the conditions chosen on the page; the names are entries of
+        `base.conditions`, the set the dropdowns list."""
         return dataclasses.replace(
             base,
             bowl=self.bowl.value,
             food=self.food.value,
             position=self.position.value,
             distractors=self.distractors.value,
+            distractor_set=self.distractor_set.value,
             seed=int(self.seed.value),
         )
 
@@ -104,7 +106,8 @@ def build_gui(
     camera_rgb: np.ndarray,
     on_action: Callable[[Action], None],
 ) -> TeleopGui:
-    """Add the controls to `server`'s page; every control calls `on_action`."""
+    """Add the controls to `server`'s page; every control calls `on_action`. The scene
+    dropdowns list the names of `scene.conditions`."""
     gui = server.gui
     buttons: dict[Action, viser.GuiButtonHandle] = {}
     camera = gui.add_image(camera_rgb, label="Recorded camera", format="jpeg")
@@ -123,11 +126,19 @@ def build_gui(
     # Below the episode buttons: the status gains and loses lines (the real-time warning, a
     # message), and above them it moved Stop under the pointer while Discard took its place.
     status = gui.add_markdown("")
+    conditions = scene.conditions
     with gui.add_folder("Scene"):
-        bowl = gui.add_dropdown("Bowl", tuple(BOWLS), initial_value=scene.bowl)
-        food = gui.add_dropdown("Food", tuple(FOODS), initial_value=scene.food)
-        position = gui.add_dropdown("Position", tuple(POSITIONS_M), initial_value=scene.position)
+        bowl = gui.add_dropdown("Bowl", tuple(conditions.bowls), initial_value=scene.bowl)
+        food = gui.add_dropdown("Food", tuple(conditions.foods), initial_value=scene.food)
+        position = gui.add_dropdown(
+            "Position", tuple(conditions.positions_m), initial_value=scene.position
+        )
         distractors = gui.add_checkbox("Distractors", scene.distractors)
+        distractor_set = gui.add_dropdown(
+            "Distractor set",
+            tuple(conditions.distractor_sets),
+            initial_value=scene.distractor_set,
+        )
         seed = gui.add_number("Seed", scene.seed, min=0, step=1)
         randomise = gui.add_checkbox("Randomise seed on reset", False)
         buttons[Action.RESET] = gui.add_button(f"Reset scene [{key_label(Action.RESET)}]")
@@ -152,6 +163,7 @@ def build_gui(
         food=food,
         position=position,
         distractors=distractors,
+        distractor_set=distractor_set,
         seed=seed,
         randomise=randomise,
         toggle_button=buttons[Action.TOGGLE_RECORDING],

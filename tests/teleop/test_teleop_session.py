@@ -14,11 +14,13 @@ from collector.recording.metadata import FrameRange, RecoveryInfo
 from collector.recording.reader import open_recording
 from collector.recording.verify import verify_recording
 from collector.recording.writer import EpisodeWriter
+from collector.sim.condition_file import load_conditions
 from collector.sim.scene_config import SceneConfig
 from collector.teleop.cli import main
 from collector.teleop.gui import Action, catalog_markdown, status_markdown
 from collector.teleop.server import TeleopServer, TeleopServerConfig
 from collector.teleop.session import EpisodeState, SessionConfig, TeleopSession
+from tests.conditions_helpers import EXAMPLE_CONDITIONS_FILE
 from tests.recording_helpers import gradient_rgb, ground_truth, writer_config
 from tests.teleop_browser_helpers import wait_for
 
@@ -115,6 +117,45 @@ def test_cli_refuses_a_remote_host_without_the_flag(capsys: pytest.CaptureFixtur
     assert error.count("\n") == 0 and "--allow-remote" in error
 
 
+@pytest.mark.parametrize(
+    ("options", "complaint"),
+    [
+        (["--bowl", "soup"], "unknown bowl 'soup'; valid: TG, PS, PM, PL\n"),
+        (
+            ["--conditions", str(EXAMPLE_CONDITIONS_FILE), "--bowl", "soup"],
+            "unknown bowl 'soup'; valid: TG, PS, PM, PL, soup_bowl\n",
+        ),
+        (
+            ["--conditions", str(EXAMPLE_CONDITIONS_FILE), "--position", "P4"],
+            "unknown position 'P4'; valid: P1, P2, P3, near_left, far_right\n",
+        ),
+        (
+            ["--conditions", str(EXAMPLE_CONDITIONS_FILE), "--distractor-set", "cutlery"],
+            "unknown distractor set 'cutlery'; valid: paper, breakfast\n",
+        ),
+    ],
+)
+def test_cli_names_outside_the_condition_set_list_the_valid_ones(
+    tmp_path: Path, capsys: pytest.CaptureFixture, options: list[str], complaint: str
+) -> None:
+    assert main([str(tmp_path), *options]) == 2
+    error = capsys.readouterr().err
+    assert error.startswith("avil-collect: error: ") and error.endswith(complaint)
+    assert error.count("\n") == 1
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_cli_bad_conditions_file_is_one_line_naming_file_and_field(
+    tmp_path: Path, capsys: pytest.CaptureFixture
+) -> None:
+    bad = tmp_path / "lab.toml"
+    bad.write_text(EXAMPLE_CONDITIONS_FILE.read_text().replace("depth_m = 0.05", "depth_m = 1"))
+    assert main([str(tmp_path / "recordings"), "--conditions", str(bad)]) == 2
+    error = capsys.readouterr().err.strip()
+    assert error.count("\n") == 0
+    assert f"{bad}: bowls.soup_bowl.depth_m: must be a number in [0.02, 0.12], got 1" in error
+
+
 def test_cli_bad_recordings_folder_is_one_line(
     tmp_path: Path, capsys: pytest.CaptureFixture
 ) -> None:
@@ -147,15 +188,25 @@ def test_server_recovers_partial_files_on_start(tmp_path: Path) -> None:
 
 
 def test_server_applies_page_actions_between_ticks(tmp_path: Path) -> None:
-    config = TeleopServerConfig(session=SessionConfig(folder=tmp_path), scene=SCENE, port=0)
+    lab = load_conditions(EXAMPLE_CONDITIONS_FILE)
+    scene = dataclasses.replace(SCENE, conditions=lab)
+    config = TeleopServerConfig(session=SessionConfig(folder=tmp_path), scene=scene, port=0)
     server = TeleopServer(config)
     server.start()
     try:
+        gui = server.gui
+        assert gui.bowl.options == ("TG", "PS", "PM", "PL", "soup_bowl")
+        assert gui.position.options == ("P1", "P2", "P3", "near_left", "far_right")
+        assert gui.distractor_set.options == ("paper", "breakfast")
         scene_before = server.session.scene
-        server.gui.bowl.value = "PS"
+        gui.bowl.value = "soup_bowl"
+        gui.position.value = "near_left"
+        gui.distractors.value = True
+        gui.distractor_set.value = "breakfast"
         server.request(Action.RESET)
         wait_for(lambda: server.session.scene is not scene_before, "the scene to be rebuilt")
-        assert server.session.scene_config.bowl == "PS"
+        assert server.session.scene_config.bowl == "soup_bowl"
+        assert set(server.session.scene.distractor_xy_m) == {"apple", "jelly_jar"}
         server.request(Action.TOGGLE_RECORDING)
         wait_for(lambda: server.session.frames_written >= 5, "frames to be recorded")
         server.request(Action.SCORE_1)
@@ -164,9 +215,15 @@ def test_server_applies_page_actions_between_ticks(tmp_path: Path) -> None:
         server.request(Action.SAVE)
         wait_for(lambda: server.session.last_saved is not None, "the episode to be saved")
         with open_recording(server.session.last_saved) as recording:
-            assert recording.scene_config["bowl"] == "PS"
+            recorded = recording.scene_config
             assert recording.metadata.outcome.score_override == 1.0
-        assert "| PS | granular | P1 | 1 |" in server.gui.catalog.content
+        assert (recorded["bowl"], recorded["distractor_set"]) == ("soup_bowl", "breakfast")
+        [bowl_spec] = recorded["conditions"]["bowls"].values()  # the lab's bowl, in full
+        assert (bowl_spec["top_radius_m"], bowl_spec["depth_m"]) == (0.08, 0.05)
+        assert recorded["conditions"]["positions_m"] == {"near_left": [-0.20, 0.45]}
+        placed_offset_m = np.array(recorded["placed_bowl_xy_m"]) - (-0.20, 0.45)
+        assert np.abs(placed_offset_m).max() <= recorded["jitter_m"]
+        assert "| soup_bowl | granular | near_left | 1 |" in server.gui.catalog.content
         assert server.session.state is EpisodeState.IDLE
     finally:
         server.close()
