@@ -11,7 +11,7 @@ import cv2
 import numpy as np
 from tqdm import tqdm
 
-from collector.sim.conditions import BOWLS, FOODS, POSITIONS_M
+from collector.sim.conditions import PAPER_CONDITIONS, ConditionSet, lookup
 from collector.sim.feeding_sim import SETTLE_S, FeedingSim
 from collector.sim.render import SceneCamera
 from collector.sim.scene import build_scene
@@ -22,23 +22,60 @@ _LABEL_HEIGHT_PX = 22
 
 @dataclass(frozen=True)
 class ContactSheetConfig:
-    """What the sheet shows and where it goes."""
+    """What the sheet shows and where it goes. Empty name tuples mean every name of
+    `conditions`."""
 
     output: Path = Path("contact_sheet.png")
     camera: CameraConfig = field(default_factory=CameraConfig)
     seed: int = 0
     settle_s: float = SETTLE_S  # let the food fall into a heap before the picture
+    conditions: ConditionSet = field(default_factory=lambda: PAPER_CONDITIONS)
+    bowls: tuple[str, ...] = ()
+    foods: tuple[str, ...] = ()
+    positions: tuple[str, ...] = ()
+    distractor_sets: tuple[str, ...] = ()
+
+    def __post_init__(self) -> None:
+        for kind, names, table in (
+            ("bowl", self.bowls, self.conditions.bowls),
+            ("food", self.foods, self.conditions.foods),
+            ("position", self.positions, self.conditions.positions_m),
+            ("distractor set", self.distractor_sets, self.conditions.distractor_sets),
+        ):
+            for name in names:
+                lookup(kind, name, table)
+
+    def chosen(self) -> tuple[tuple[str, ...], tuple[str, ...], tuple[str, ...], tuple[str, ...]]:
+        """The bowls, foods, positions and distractor sets the sheet shows."""
+        conditions = self.conditions
+        return (
+            self.bowls or tuple(conditions.bowls),
+            self.foods or tuple(conditions.foods),
+            self.positions or tuple(conditions.positions_m),
+            self.distractor_sets or tuple(conditions.distractor_sets),
+        )
 
 
-def sheet_conditions(seed: int) -> Iterator[SceneConfig]:
-    """Every bowl × food × position without distractors, then one scene with them."""
-    for bowl, food, position in itertools.product(BOWLS, FOODS, POSITIONS_M):
-        yield SceneConfig(bowl=bowl, food=food, position=position, seed=seed)
-    yield SceneConfig(seed=seed, distractors=True)
+def sheet_conditions(config: ContactSheetConfig) -> Iterator[SceneConfig]:
+    """Every chosen bowl × food × position without distractors, then one scene per
+    distractor set (the first bowl, food and position with that set's props)."""
+    bowls, foods, positions, distractor_sets = config.chosen()
+    common = {"seed": config.seed, "camera": config.camera, "conditions": config.conditions}
+    for bowl, food, position in itertools.product(bowls, foods, positions):
+        yield SceneConfig(bowl=bowl, food=food, position=position, **common)
+    for distractor_set in distractor_sets:
+        yield SceneConfig(
+            bowl=bowls[0],
+            food=foods[0],
+            position=positions[0],
+            distractors=True,
+            distractor_set=distractor_set,
+            **common,
+        )
 
 
 def _label(config: SceneConfig) -> str:
-    extra = " + distractors" if config.distractors else ""
+    extra = f" + {config.distractor_set}" if config.distractors else ""
     return f"{config.bowl} {config.food} {config.position}{extra}"
 
 
@@ -63,16 +100,13 @@ def render_tile(config: SceneConfig, settle_s: float) -> np.ndarray:
 
 
 def make_contact_sheet(config: ContactSheetConfig) -> Path:
-    """Render every condition and write them as one PNG grid: a row per bowl, a column per
-    food and position; the distractor scene on a last row."""
-    columns = len(FOODS) * len(POSITIONS_M)
-    conditions = [
-        SceneConfig.from_dict({**scene.to_dict(), "camera": config.camera.__dict__})
-        for scene in sheet_conditions(config.seed)
-    ]
+    """Render every chosen condition and write them as one PNG grid: a row per bowl, a
+    column per food and position; the distractor scenes on the last rows."""
+    _bowls, foods, positions, _distractor_sets = config.chosen()
+    columns = len(foods) * len(positions)
     tiles = [
         render_tile(scene, config.settle_s)
-        for scene in tqdm(conditions, desc="contact sheet", unit="scene")
+        for scene in tqdm(list(sheet_conditions(config)), desc="contact sheet", unit="scene")
     ]
     blank = np.full_like(tiles[0], 255)
     tiles += [blank] * (-len(tiles) % columns)

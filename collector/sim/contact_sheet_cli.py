@@ -1,4 +1,12 @@
-"""`avil-contact-sheet`: render every scene condition into one PNG."""
+"""`avil-contact-sheet`: render every scene condition into one PNG.
+
+    avil-contact-sheet --output sheet.png
+    avil-contact-sheet --conditions lab.toml --bowl soup_bowl --bowl TG --position near_left
+
+With `--conditions` the sheet shows the file's bowls, foods, positions and distractor sets
+beside the paper's; `--bowl`, `--food`, `--position` and `--distractor-set` (each repeatable)
+pick some of them. Exit code 2 on bad input (one line on stderr naming the file or option).
+"""
 
 from __future__ import annotations
 
@@ -6,38 +14,66 @@ import argparse
 import sys
 from pathlib import Path
 
+from collector.sim.condition_file import conditions_from_file
 from collector.sim.contact_sheet import ContactSheetConfig, make_contact_sheet
 from collector.sim.feeding_sim import SETTLE_S
 from collector.sim.scene_config import CameraConfig
 
+PROGRAM = "avil-contact-sheet"
+_PICKS = ("bowl", "food", "position", "distractor_set")
 
-def parse_config(argv: list[str] | None = None) -> ContactSheetConfig:
+
+def _parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
-        prog="avil-contact-sheet",
-        description="Render every bowl × food × position (and one distractor scene) to a PNG.",
+        prog=PROGRAM,
+        description="Render every bowl × food × position (and a scene per distractor set) "
+        "to a PNG.",
     )
     parser.add_argument("--output", type=Path, default=Path("contact_sheet.png"))
     parser.add_argument("--width-px", type=int, default=CameraConfig.width_px)
     parser.add_argument("--height-px", type=int, default=CameraConfig.height_px)
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--settle-s", type=float, default=SETTLE_S)
-    args = parser.parse_args(argv)
-    if args.width_px <= 0 or args.height_px <= 0:
-        parser.error("--width-px and --height-px must be positive")
+    parser.add_argument(
+        "--conditions",
+        type=Path,
+        metavar="TOML",
+        help="a file of your own bowls, foods, positions and distractor sets, added to the paper's",
+    )
+    for pick in _PICKS:
+        kind = pick.replace("_", " ")
+        parser.add_argument(
+            f"--{pick.replace('_', '-')}",
+            action="append",
+            default=[],
+            help=f"only this {kind} (repeatable; default: every {kind})",
+        )
+    return parser
+
+
+def config_from_arguments(arguments: argparse.Namespace) -> ContactSheetConfig:
+    """The sheet the options describe; a bad size, file or name is a one-line ValueError."""
+    if arguments.width_px <= 0 or arguments.height_px <= 0:
+        raise ValueError("--width-px and --height-px must be positive")
     return ContactSheetConfig(
-        output=args.output,
-        camera=CameraConfig(width_px=args.width_px, height_px=args.height_px),
-        seed=args.seed,
-        settle_s=args.settle_s,
+        output=arguments.output,
+        camera=CameraConfig(width_px=arguments.width_px, height_px=arguments.height_px),
+        seed=arguments.seed,
+        settle_s=arguments.settle_s,
+        conditions=conditions_from_file(arguments.conditions),
+        bowls=tuple(arguments.bowl),
+        foods=tuple(arguments.food),
+        positions=tuple(arguments.position),
+        distractor_sets=tuple(arguments.distractor_set),
     )
 
 
 def main(argv: list[str] | None = None) -> int:
-    config = parse_config(argv)
+    arguments = _parser().parse_args(argv)
     try:
-        path = make_contact_sheet(config)
+        path = make_contact_sheet(config_from_arguments(arguments))
     except (ValueError, OSError) as error:
-        print(f"avil-contact-sheet: {error}", file=sys.stderr)
+        print(f"{PROGRAM}: error: {error}", file=sys.stderr)
         return 2
     print(path)
     return 0
