@@ -22,7 +22,6 @@ from collector.recording.reader import Recording, open_recording
 from collector.recording.types import BoxPx, CameraIntrinsics, FoodState, SpoonTipPose
 from collector.sim.bowl import rim_height_m
 from collector.sim.camera import T_world_optical
-from collector.sim.conditions import BOWLS
 from collector.sim.food_state import success_score
 from collector.sim.scene_config import SceneConfig
 
@@ -56,7 +55,7 @@ class ReplayStation:
         self._scene = SceneConfig.from_dict(recording.scene_config)
         self._control_hz = recording.metadata.info.control_hz
         self._ticks_per_frame = round(self._control_hz / recording.camera_hz)
-        self._rim_height_m = rim_height_m(BOWLS[self._scene.bowl])
+        self._rim_height_m = rim_height_m(self._scene.conditions.bowl(self._scene.bowl))
         self._queued: list[ReplayedFrame] = []
         self.reset()
 
