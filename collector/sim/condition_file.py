@@ -28,6 +28,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import re
 import tomllib
 from collections.abc import Callable, Mapping
 from pathlib import Path
@@ -47,6 +48,7 @@ BOWL_TOP_DIAMETER_RANGE_M = (0.09, 0.30)
 BOWL_DEPTH_RANGE_M = (0.02, 0.12)
 BOWL_WALL_RANGE_M = (0.001, 0.02)
 _SECTIONS = ("bowls", "foods", "positions", "distractor_sets")
+_NAME = re.compile(r"[A-Za-z0-9_.+-]{1,64}")
 _BOWL_KEYS = {
     "top_diameter_m",
     "floor_diameter_m",
@@ -78,10 +80,9 @@ def conditions_from_file(path: Path | None) -> ConditionSet:
 def parse_conditions(document: Mapping[str, Any], source: str) -> ConditionSet:
     """The condition set a parsed TOML document describes; `source` names it in errors."""
     _refuse_unknown(document, set(_SECTIONS), source)
-    bowls = _section(document, "bowls", source)
-    foods = _section(document, "foods", source)
-    positions = _section(document, "positions", source)
-    distractor_sets = _section(document, "distractor_sets", source)
+    bowls, foods, positions, distractor_sets = (
+        _section(document, key, source) for key in _SECTIONS
+    )
     return ConditionSet(
         bowls={
             name: _bowl(name, _table(spec, f"{source}: bowls.{name}"), f"{source}: bowls.{name}")
@@ -166,7 +167,15 @@ def _props(props: Any, where: str) -> tuple[str, ...]:
 
 
 def _section(document: Mapping[str, Any], key: str, source: str) -> Mapping[str, Any]:
-    return _table(document.get(key, {}), f"{source}: {key}")
+    """The section's table; its entry names go into recording names, so they are refused
+    unless made of letters, digits and `_ - . +`."""
+    section = _table(document.get(key, {}), f"{source}: {key}")
+    for name in section:
+        if not _NAME.fullmatch(name):
+            raise ValueError(
+                f"{source}: {key}.{name!r}: a name may hold only letters, digits and _ - . +"
+            )
+    return section
 
 
 def _table(value: Any, where: str) -> Mapping[str, Any]:

@@ -7,7 +7,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from collector.recording.contract import DEFAULT_CONTROL_HZ
+from collector.recording.contract import DEFAULT_CONTROL_HZ, SCENE_KEY_PLACED_BOWL_XY
 from collector.sim.conditions import (
     PAPER_CONDITIONS,
     PAPER_DISTRACTOR_SET,
@@ -86,12 +86,14 @@ class SceneConfig:
 
     @classmethod
     def from_dict(cls, values: dict[str, Any]) -> SceneConfig:
-        """Inverse of `to_dict`; unknown keys are a one-line error naming them."""
+        """Inverse of `to_dict`, also of a recording's scene metadata (the placement a
+        station adds is dropped: it follows from the config); unknown keys are a one-line
+        error naming them."""
+        values = {key: value for key, value in values.items() if key != SCENE_KEY_PLACED_BOWL_XY}
         known = {field.name for field in dataclasses.fields(cls)}
         unknown = sorted(set(values) - known)
         if unknown:
             raise ValueError(f"unknown scene config keys: {', '.join(unknown)}")
-        values = dict(values)
         if "camera" in values:
             values["camera"] = CameraConfig(**lists_as_tuples(values["camera"]))
         if "score" in values:

@@ -103,6 +103,7 @@ def test_a_scene_of_the_lab_conditions_builds_settles_and_describes_itself(
         (('["apple"]', '["banana"]'), "distractor_sets.fruit: unknown prop 'banana'"),
         (("[positions]", "[position]"), "unknown key 'position'"),
         (("depth_m = 0.05", "depth_m = "), "not valid TOML"),
+        (("[bowls.soup]", '[bowls."soup/bowl"]'), "bowls.'soup/bowl': a name may hold only"),
     ],
 )
 def test_a_mistake_is_one_line_naming_the_file_and_field(

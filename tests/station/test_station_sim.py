@@ -7,9 +7,11 @@ import mujoco
 import numpy as np
 
 from collector.expert.scoop import run_scoop
+from collector.recording import contract
 from collector.recording.types import FoodState, SpoonTipPose
 from collector.sim import collision
 from collector.sim.bowl_box import bowl_box_px
+from collector.sim.conditions import POSITIONS_M
 from collector.sim.feeding_sim import FeedingSim
 from collector.sim.food_state import food_state
 from collector.sim.ik import SpoonIK
@@ -83,7 +85,11 @@ def test_ground_truth_now_is_the_simulations_own() -> None:
     assert truth.success_score == sim.success_score()
     assert truth.spoon_tip == SpoonTipPose.from_rotation(*sim.tip_pose())
     assert truth.cup_height_m == float(sim.data.xpos[scene.cup_body_id][2])
-    assert station.conditions == scene.config.to_dict()
+    conditions = station.conditions
+    placed = conditions.pop(contract.SCENE_KEY_PLACED_BOWL_XY)
+    assert conditions == scene.config.to_dict()
+    assert placed == list(scene.bowl_xy_m) and placed != list(POSITIONS_M["P1"])
+    assert SceneConfig.from_dict(SimStation(sim).conditions) == scene.config
     assert (station.camera, station.camera_hz, station.control_hz) == (scene.intrinsics, 30, 60)
 
 
