@@ -16,6 +16,7 @@ from avil_model.evaluation.grid import GridSpec, build_grid
 from avil_model.evaluation.report import write_report
 from avil_model.evaluation.rollout import TrialResult, run_rollout
 from avil_model.evaluation.runner import EvaluationConfig, run_evaluation
+from avil_model.evaluation.runs import tag_run
 from collector.sim.feeding_sim import FeedingSim
 from collector.sim.scene import build_scene
 from collector.sim.scene_config import SceneConfig
@@ -79,10 +80,10 @@ def test_interrupted_evaluation_resumes_without_redoing_trials(
     assert [trial.trial_index for trial in ran] == [1]
     assert [row["score"] for row in resumed] == [row["score"] for row in rows]
 
-    summary = write_report(resumed, {}, tmp_path, ["note"])
+    summary = write_report(tag_run(resumed, "only"), {}, tmp_path, ["note"])
     report = json.loads((tmp_path / "report.json").read_text())
     expected = sum(row["score"] for row in rows) / 2
-    assert report["mean_score"]["baseline"] == pytest.approx(expected)
+    assert report["overall"]["means"]["baseline"]["mean"] == pytest.approx(expected)
     assert (tmp_path / "report.md").read_text().count("| P1 |") == 1
     for chart in summary["charts"]:
         assert (tmp_path / chart).stat().st_size > 1000
