@@ -8,6 +8,7 @@ from avil_model.evaluation.baseline import (
     SimBowlDetector,
 )
 from avil_model.evaluation.grid import GridSpec, Trial, build_grid
+from avil_model.evaluation.intervals import BootstrapConfig, Interval, hierarchical_interval
 from avil_model.evaluation.report import write_report
 from avil_model.evaluation.rollout import (
     Observation,
@@ -22,9 +23,11 @@ __all__ = [
     "AvilRolloutPolicy",
     "BaselineConfig",
     "BaselinePolicy",
+    "BootstrapConfig",
     "BowlDetector",
     "EvaluationConfig",
     "GridSpec",
+    "Interval",
     "Observation",
     "Policy",
     "RolloutConfig",
@@ -32,6 +35,7 @@ __all__ = [
     "Trial",
     "TrialResult",
     "build_grid",
+    "hierarchical_interval",
     "run_evaluation",
     "run_rollout",
     "write_report",

@@ -86,7 +86,7 @@ def _entry(rows: list[Row], methods: list[str], bootstrap: BootstrapConfig) -> d
         difference = _interval(differences, bootstrap)
     return {
         "means": {m: _interval(_scores_by_run(of_method[m]), bootstrap) for m in methods},
-        "difference": difference,
+        "avil_minus_baseline": difference,
         "spread": {m: _spread(_scores_by_run(of_method[m])) for m in methods},
         "runs": len({row[RUN_FIELD] for row in rows}),
         "trials": {m: len(of_method[m]) for m in methods},
@@ -226,8 +226,10 @@ def write_markdown(summary: dict[str, Any], path: Path, notes: list[str]) -> Non
     overall = summary["overall"]
     means = ", ".join(f"{m} {format_interval(overall['means'][m])}" for m in methods)
     lines.append(f"Mean success over the grid without distractors: {means}.")
-    if overall["difference"] is not None:
-        lines.append(f"AVIL − baseline, paired by scene: {format_interval(overall['difference'])}.")
+    if overall["avil_minus_baseline"] is not None:
+        lines.append(
+            f"AVIL − baseline, paired by scene: {format_interval(overall['avil_minus_baseline'])}."
+        )
     if several:
         spreads = ", ".join(f"{m} {_format_spread(overall['spread'][m])}" for m in methods)
         lines.append(f"Per-run means: {spreads}.")
@@ -241,7 +243,7 @@ def write_markdown(summary: dict[str, Any], path: Path, notes: list[str]) -> Non
         for entry in summary["groups"][key]:
             cells = [entry["name"] + (" (zero-shot)" if entry["zero_shot"] else "")]
             cells += [format_interval(entry["means"][m]) for m in methods]
-            cells += [format_interval(entry["difference"]), _format(entry["ratio"])]
+            cells += [format_interval(entry["avil_minus_baseline"]), _format(entry["ratio"])]
             cells.append(entry["paper_ratio"] or "–")
             cells += [_format_spread(entry["spread"][m]) for m in methods] if several else []
             cells.append(_trial_counts(entry, methods))
@@ -334,7 +336,7 @@ def write_report(
     """Write report.md, report.json and the charts into `folder`; return the summary."""
     summary = summarize(rows, trained, bootstrap)
     folder.mkdir(parents=True, exist_ok=True)
+    summary["charts"] = [path.name for path in plot_groups(summary, folder)]
     (folder / REPORT_FILE).write_text(json.dumps(summary, indent=2))
     write_markdown(summary, folder / "report.md", notes)
-    summary["charts"] = [path.name for path in plot_groups(summary, folder)]
     return summary

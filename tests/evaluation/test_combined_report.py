@@ -56,7 +56,7 @@ def test_the_combined_report_covers_both_runs_with_intervals_and_error_bars(
     assert overall["spread"]["baseline"]["min"] == min(scores)
     assert overall["spread"]["baseline"]["max"] == max(scores)
     assert overall["runs"] == 2 and overall["trials"] == {"baseline": 2}
-    assert overall["difference"] is None
+    assert overall["avil_minus_baseline"] is None
     (entry,) = report["groups"]["bowl"]
     assert entry["name"] == "TG" and entry["means"]["baseline"] == overall["means"]["baseline"]
     mean = overall["means"]["baseline"]

@@ -93,7 +93,7 @@ def test_identical_methods_differ_by_exactly_zero_because_trials_pair_by_scene()
         for index, score in enumerate(run_scores)
     ]
     overall = summarize(rows, {})["overall"]
-    assert overall["difference"] == {"mean": 0.0, "low": 0.0, "high": 0.0}
+    assert overall["avil_minus_baseline"] == {"mean": 0.0, "low": 0.0, "high": 0.0}
     assert overall["means"]["avil"]["high"] - overall["means"]["avil"]["low"] > 0.3
     assert overall["runs"] == 2 and overall["trials"] == {"avil": 8, "baseline": 8}
 
