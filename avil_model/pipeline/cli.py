@@ -1,6 +1,7 @@
 """`avil-pipeline`: expert demos → verified masks → two-stage training → evaluation report.
 
-avil-pipeline --output pipeline                              # the paper's setup
+avil-pipeline --output pipeline                              # the paper's setup, seed 0
+avil-pipeline --output pipeline --seeds 0 1 2                # three trainings, one report
 avil-pipeline --output quick --episodes 6 --labeled-frames 300 --epochs 5 --trials 1 \\
     --bowl TG --no-distractor-test                          # a five-minute tour
 """
@@ -15,6 +16,7 @@ from pathlib import Path
 from avil_model.config import TrainConfig
 from avil_model.errors import TrainingDiverged, TrainingInputError
 from avil_model.evaluation.grid import GridSpec
+from avil_model.evaluation.report import format_interval
 from avil_model.pipeline.pipeline import PipelineConfig, run_pipeline
 from collector.recording import contract
 
@@ -87,10 +89,13 @@ def parse_config(argv: Sequence[str] | None = None) -> PipelineConfig:
         help="torch CPU threads for training (default: chosen from the cores and the load)",
     )
     parser.add_argument(
-        "--seed",
+        "--seeds",
         type=int,
-        default=defaults.seed,
-        help="seed of the demos, training and trials (default: %(default)s)",
+        nargs="*",
+        default=list(defaults.seeds),
+        metavar="SEED",
+        help="one pipeline per seed (demos, training, trials) in OUTPUT/seed-N/, then one "
+        "report over them (default: %(default)s)",
     )
     args = parser.parse_args(argv)
     return PipelineConfig(
@@ -112,7 +117,7 @@ def parse_config(argv: Sequence[str] | None = None) -> PipelineConfig:
             distractor_test=not args.no_distractor_test,
         ),
         workers=args.workers,
-        seed=args.seed,
+        seeds=tuple(args.seeds),
     )
 
 
@@ -122,10 +127,11 @@ def main(argv: Sequence[str] | None = None) -> int:
     except (TrainingInputError, TrainingDiverged, ValueError, OSError) as error:
         print(f"avil-pipeline: {error}", file=sys.stderr)
         return EXIT_BAD_INPUT
-    for step, seconds in record["timings_s"].items():
-        print(f"{step}: {seconds / 60:.1f} min")
-    for method, score in record["mean_score"].items():
-        print(f"{method}: mean success {score:.2f}")
+    for seed_record in record["seeds"]:
+        for step, seconds in seed_record["timings_s"].items():
+            print(f"seed {seed_record['seed']}, {step}: {seconds / 60:.1f} min")
+    for method, interval in record["mean_score"].items():
+        print(f"{method}: mean success {format_interval(interval)}")
     return 0
 
 

@@ -1,13 +1,19 @@
-"""The whole pipeline in one call: expert demos → verified masks → training → evaluation.
+"""The whole pipeline in one call: expert demos → verified masks → training → evaluation,
+once per seed, then one report over the seeds.
 
-    pipeline/recordings/   the paper's training set: TG bowl, granular food, P1–P3
-    pipeline/run/          the avil-train run folder (checkpoint, curves, attention maps)
-    pipeline/eval/         the avil-eval results, report and charts
-    pipeline/pipeline.md   the report with how long each step took
+    pipeline/seed-N/recordings/   the paper's training set: TG bowl, granular food, P1–P3
+    pipeline/seed-N/run/          the avil-train run folder (checkpoint, curves, attention maps)
+    pipeline/seed-N/eval/         the avil-eval results, report and charts of this training
+    pipeline/seed-N/pipeline.md   this seed's report with how long each step took
+    pipeline/report.md            the report over every seed (`avil-eval --combine`), with
+                                  report.json and the charts
+    pipeline/pipeline.md          each seed's step timings, then the report over the seeds
 
-Labels come from the simulation's ground-truth boxes, pre-annotated and then verified on
-evenly spaced frames up to `labeled_frames` (the paper labeled 1,304); stage 1 trains on
-the verified frames only. Every step resumes: run it again after an interruption.
+A seed drives the demos, the training and the trial scenes, so each seed is one run of the
+combined report. Labels come from the simulation's ground-truth boxes, pre-annotated and
+then verified on evenly spaced frames up to `labeled_frames` (the paper labeled 1,304);
+stage 1 trains on the verified frames only. Every step resumes: run it again after an
+interruption.
 """
 
 from __future__ import annotations
@@ -20,7 +26,7 @@ from pathlib import Path
 from typing import Any, TypeVar
 
 from avil_model.config import ConditionFilter, TrainConfig
-from avil_model.evaluation.cli import evaluate
+from avil_model.evaluation.cli import combine, evaluate
 from avil_model.evaluation.grid import GridSpec
 from avil_model.evaluation.rollout import RolloutConfig
 from avil_model.evaluation.runner import EvaluationConfig
@@ -31,6 +37,8 @@ from collector.recording.reader import open_recording
 from labeler.preannotate import preannotate_from_ground_truth, verify_frames
 
 _Result = TypeVar("_Result")
+RECORD_FILE = "pipeline.json"
+MARKDOWN_FILE = "pipeline.md"
 
 
 @dataclass(frozen=True)
@@ -44,11 +52,18 @@ class PipelineConfig:
     grid: GridSpec = field(default_factory=GridSpec)
     rollout: RolloutConfig = field(default_factory=RolloutConfig)
     workers: int = 2  # evaluation worker processes
-    seed: int = 0
+    seeds: tuple[int, ...] = (0,)  # one whole pipeline per seed, in OUTPUT/seed-N/
 
-    @property
-    def recordings(self) -> Path:
-        return self.output / "recordings"
+    def __post_init__(self) -> None:
+        if not self.seeds:
+            raise ValueError("no seed to run; give at least one with --seeds")
+        repeated = [seed for seed in dict.fromkeys(self.seeds) if self.seeds.count(seed) > 1]
+        if repeated:
+            raise ValueError(f"seed {repeated[0]} given twice; each seed is one training")
+
+    def seed_folder(self, seed: int) -> Path:
+        """Where one seed's demos, training, evaluation and pipeline.md go."""
+        return self.output / f"seed-{seed}"
 
 
 def _timed(timings: dict[str, float], step: str, run: Callable[[], _Result]) -> _Result:
@@ -58,19 +73,19 @@ def _timed(timings: dict[str, float], step: str, run: Callable[[], _Result]) -> 
     return result
 
 
-def _make_demos(config: PipelineConfig) -> None:
-    if (config.recordings / SUMMARY_FILE).exists():
+def _make_demos(config: PipelineConfig, recordings: Path, seed: int) -> None:
+    if (recordings / SUMMARY_FILE).exists():
         return
-    make_demos(DemosConfig(folder=config.recordings, episodes=config.episodes, seed=config.seed))
+    make_demos(DemosConfig(folder=recordings, episodes=config.episodes, seed=seed))
 
 
-def _label(config: PipelineConfig) -> int:
+def _label(config: PipelineConfig, recordings: Path) -> int:
     """Pre-annotate every frame; verify evenly spaced frames up to `labeled_frames`."""
-    paths = sorted(config.recordings.glob(f"*{contract.RECORDING_SUFFIX}"))
+    paths = sorted(recordings.glob(f"*{contract.RECORDING_SUFFIX}"))
     paths = [path for path in paths if not contract.is_partial(path)]
     lengths = {}
     for path in paths:
-        preannotate_from_ground_truth(config.recordings, path)
+        preannotate_from_ground_truth(recordings, path)
         with open_recording(path) as recording:
             lengths[path] = len(recording)
     total = sum(lengths.values())
@@ -78,56 +93,73 @@ def _label(config: PipelineConfig) -> int:
     verified = 0
     for path, length in lengths.items():
         indices = range(0, length, stride)
-        verify_frames(config.recordings, path, indices)
+        verify_frames(recordings, path, indices)
         verified += len(indices)
     return verified
 
 
-def run_pipeline(config: PipelineConfig) -> dict[str, Any]:
-    """Run (or resume) every step; write pipeline.json and pipeline.md; return the record."""
-    config.output.mkdir(parents=True, exist_ok=True)
+def run_seed(config: PipelineConfig, seed: int) -> dict[str, Any]:
+    """Run (or resume) every step for one seed in its folder; write its pipeline.json and
+    pipeline.md; return its record."""
+    folder = config.seed_folder(seed)
+    recordings = folder / "recordings"
+    folder.mkdir(parents=True, exist_ok=True)
     timings: dict[str, float] = {}
-    _timed(timings, "expert demos", lambda: _make_demos(config))
-    verified = _timed(timings, "labels (pre-annotate + verify)", lambda: _label(config))
+    _timed(timings, "expert demos", lambda: _make_demos(config, recordings, seed))
+    verified = _timed(timings, "labels (pre-annotate + verify)", lambda: _label(config, recordings))
     train_config = replace(
         config.train,
-        recordings=config.recordings,
-        output=config.output / "run",
+        recordings=recordings,
+        output=folder / "run",
         conditions=ConditionFilter(bowls=("TG",), foods=("granular",)),
         verified_only=True,
         resume=True,
-        seed=config.seed,
+        seed=seed,
     )
     result = _timed(timings, "training (both stages)", lambda: train(train_config))
     evaluation = EvaluationConfig(
-        output=config.output / "eval",
+        output=folder / "eval",
         checkpoint=result.checkpoint,
-        grid=replace(config.grid, base_seed=config.seed),
+        grid=replace(config.grid, base_seed=seed),
         rollout=config.rollout,
         workers=config.workers,
     )
-    summary = _timed(timings, "evaluation grid", lambda: evaluate(evaluation))
+    summary = _timed(timings, "evaluation grid", lambda: evaluate(evaluation, folder.name))
     record = {
+        "seed": seed,
         "episodes": config.episodes,
         "verified_frames": verified,
         "attention_quality": asdict(result.quality),
         "timings_s": timings,
-        "mean_score": summary["mean_score"],
+        "mean_score": summary["overall"]["means"],
     }
-    (config.output / "pipeline.json").write_text(json.dumps(record, indent=2))
-    _write_markdown(config, record)
+    (folder / RECORD_FILE).write_text(json.dumps(record, indent=2))
+    _write_markdown(folder, [record], evaluation.output / "report.md")
     return record
 
 
-def _write_markdown(config: PipelineConfig, record: dict[str, Any]) -> None:
-    lines = ["# avil pipeline", "", "| step | wall time |", "|---|---|"]
-    lines += [
-        f"| {step} | {seconds / 60:.1f} min |" for step, seconds in record["timings_s"].items()
-    ]
-    lines += [
-        "",
-        f"{record['episodes']} expert episodes, {record['verified_frames']} verified masks.",
-        "",
-    ]
-    lines.append((config.output / "eval" / "report.md").read_text())
-    (config.output / "pipeline.md").write_text("\n".join(lines))
+def run_pipeline(config: PipelineConfig) -> dict[str, Any]:
+    """Every seed's pipeline, then the report over the seeds in the output folder; write
+    pipeline.json and pipeline.md there; return the record."""
+    records = [run_seed(config, seed) for seed in config.seeds]
+    runs = {
+        config.seed_folder(seed).name: config.seed_folder(seed) / "eval" for seed in config.seeds
+    }
+    summary = combine(runs, config.output)
+    record = {"seeds": records, "mean_score": summary["overall"]["means"]}
+    (config.output / RECORD_FILE).write_text(json.dumps(record, indent=2))
+    _write_markdown(config.output, records, config.output / "report.md")
+    return record
+
+
+def _write_markdown(folder: Path, records: list[dict[str, Any]], report: Path) -> None:
+    """Each seed's step timings and sizes side by side, then the evaluation report."""
+    header = ["", *(f"seed {record['seed']}" for record in records)]
+    lines = ["# avil pipeline", "", "| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
+    for step in records[0]["timings_s"]:
+        cells = [f"{record['timings_s'][step] / 60:.1f} min" for record in records]
+        lines.append(f"| {step} | " + " | ".join(cells) + " |")
+    for name, key in (("expert episodes", "episodes"), ("verified masks", "verified_frames")):
+        lines.append(f"| {name} | " + " | ".join(str(record[key]) for record in records) + " |")
+    lines += ["", report.read_text()]
+    (folder / MARKDOWN_FILE).write_text("\n".join(lines))

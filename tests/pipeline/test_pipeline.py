@@ -1,4 +1,5 @@
-"""The whole pipeline, tiny: expert demos → verified masks → training → a scored AVIL rollout."""
+"""The whole pipeline, tiny, for two seeds: expert demos → verified masks → training → scored
+AVIL rollouts per seed, then one report over both."""
 
 from __future__ import annotations
 
@@ -13,17 +14,19 @@ from avil_model.pipeline.pipeline import PipelineConfig, run_pipeline
 from avil_model.training.trained_conditions import trained_conditions
 
 
-def test_tiny_pipeline_trains_and_scores_avil_against_the_baseline(tmp_path: Path) -> None:
+def test_tiny_pipeline_trains_and_scores_avil_against_the_baseline_per_seed(
+    tmp_path: Path,
+) -> None:
     config = PipelineConfig(
         output=tmp_path / "pipeline",
-        episodes=3,
+        episodes=2,
         labeled_frames=90,
         train=TrainConfig(
             recordings=Path(),
             network=NetworkConfig(image_width_px=48, image_height_px=36),
             stage1_epochs=2,
             stage2_epochs=2,
-            validation_fraction=0.34,
+            validation_fraction=0.5,
         ),
         grid=GridSpec(
             bowls=("TG", "PS"),
@@ -34,13 +37,16 @@ def test_tiny_pipeline_trains_and_scores_avil_against_the_baseline(tmp_path: Pat
         ),
         rollout=RolloutConfig(timeout_s=4.0),
         workers=1,
+        seeds=(0, 1),
     )
     record = run_pipeline(config)
 
-    assert 80 <= record["verified_frames"] <= 100
+    assert [seed_record["seed"] for seed_record in record["seeds"]] == [0, 1]
+    for seed_record in record["seeds"]:  # the stride rounds up, each episode's range too
+        assert 45 <= seed_record["verified_frames"] <= 90 + 2
+    seed_0 = config.output / "seed-0"
     results = [
-        json.loads(line)
-        for line in (config.output / "eval" / "results.jsonl").read_text().splitlines()
+        json.loads(line) for line in (seed_0 / "eval" / "results.jsonl").read_text().splitlines()
     ]
     assert sorted((row["method"], row["bowl"]) for row in results) == [
         ("avil", "PS"),
@@ -50,17 +56,26 @@ def test_tiny_pipeline_trains_and_scores_avil_against_the_baseline(tmp_path: Pat
     ]
     assert all(row["score"] in (0.0, 0.7, 1.0) for row in results)
     assert all(row["duration_s"] > 0 for row in results)
-    checkpoint = config.output / "run" / "checkpoint"
+    checkpoint = seed_0 / "run" / "checkpoint"
     trained = trained_conditions(checkpoint)
     assert trained["bowl"] == ["TG"]
     assert trained["food"] == ["granular"]
     assert set(trained["position"]) <= {"P1", "P2", "P3"}
     assert len(trained["position"]) >= 1
-    report = json.loads((config.output / "eval" / "report.json").read_text())
+    seed_report = json.loads((seed_0 / "eval" / "report.json").read_text())
+    assert seed_report["runs"] == ["seed-0"]
+    report = json.loads((config.output / "report.json").read_text())
+    assert report["runs"] == ["seed-0", "seed-1"]
+    assert report["overall"]["trials"] == {"avil": 4, "baseline": 4}
+    difference = report["overall"]["avil_minus_baseline"]
+    assert difference["low"] <= difference["mean"] <= difference["high"]
     zero_shot = {entry["name"]: entry["zero_shot"] for entry in report["groups"]["bowl"]}
     assert zero_shot == {"TG": False, "PS": True}
+    assert all((config.output / chart).is_file() for chart in report["charts"])
     markdown = (config.output / "pipeline.md").read_text()
-    assert "| expert demos |" in markdown and "PS (zero-shot)" in markdown
+    assert "| seed 0 | seed 1 |" in markdown and "| expert demos |" in markdown
+    assert "PS (zero-shot)" in markdown and "resample the 2 runs" in markdown
+    assert (seed_0 / "pipeline.md").read_text().startswith("# avil pipeline")
 
 
 def test_the_cli_evaluates_a_part_of_the_grid_and_refuses_an_unknown_name(
@@ -72,8 +87,15 @@ def test_the_cli_evaluates_a_part_of_the_grid_and_refuses_an_unknown_name(
     assert config.grid.bowls == ("TG",) and config.grid.foods == ("liquid",)
     assert config.grid.positions == () and config.grid.distractor_test is False
     assert config.train.stage1_epochs == config.train.stage2_epochs == 200
+    assert config.seeds == (0,)
+    assert cli.parse_config(["--seeds", "0", "1", "2"]).seeds == (0, 1, 2)
 
-    assert cli.main(["--output", str(tmp_path / "run"), "--bowl", "XX"]) == cli.EXIT_BAD_INPUT
-    error = capsys.readouterr().err.strip()
-    assert error.startswith("avil-pipeline: ") and "XX" in error and "\n" not in error
-    assert not (tmp_path / "run").exists()
+    for argv, message in (
+        (["--bowl", "XX"], "XX"),
+        (["--seeds"], "no seed to run"),
+        (["--seeds", "1", "2", "1"], "seed 1 given twice"),
+    ):
+        assert cli.main(["--output", str(tmp_path / "run"), *argv]) == cli.EXIT_BAD_INPUT
+        error = capsys.readouterr().err.strip()
+        assert error.startswith("avil-pipeline: ") and message in error and "\n" not in error
+        assert not (tmp_path / "run").exists()
