@@ -3,6 +3,7 @@
 avil-eval runs/tg/checkpoint --output eval/tg             # the paper's grid, 5 trials each
 avil-eval --output eval/baseline                          # the baseline alone
 avil-eval runs/tg/checkpoint --output eval/quick --trials 1 --bowl TG --food granular
+avil-eval runs/tg/checkpoint --output eval/tg --ray auto  # on the Ray cluster of this head
 """
 
 from __future__ import annotations
@@ -18,6 +19,7 @@ from avil_model.evaluation.report import write_report
 from avil_model.evaluation.rollout import RolloutConfig
 from avil_model.evaluation.runner import EvaluationConfig, run_evaluation
 from avil_model.training.trained_conditions import trained_conditions
+from collector.executor import ExecutorError
 from collector.recording import contract
 
 EXIT_BAD_INPUT = 2
@@ -32,6 +34,9 @@ def parse_config(argv: Sequence[str] | None = None) -> EvaluationConfig:
     parser.add_argument("--output", type=Path, required=True, help="folder for results + report")
     parser.add_argument("--trials", type=int, default=GridSpec.trials, help="trials per condition")
     parser.add_argument("--workers", type=int, default=2, help="parallel worker processes")
+    parser.add_argument(
+        "--ray", metavar="ADDRESS", help="run the trials on a Ray cluster: auto or HEAD:PORT"
+    )
     parser.add_argument("--method", action="append", choices=METHODS, help="default: both")
     for name in contract.CONDITION_KEYS:
         parser.add_argument(f"--{name}", action="append", default=[], help=f"only this {name}")
@@ -61,6 +66,7 @@ def parse_config(argv: Sequence[str] | None = None) -> EvaluationConfig:
         ),
         rollout=RolloutConfig(timeout_s=args.timeout_s),
         workers=args.workers,
+        ray_address=args.ray,
         rollout_strips=args.save_rollouts,
     )
 
@@ -76,7 +82,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     try:
         config = parse_config(argv)
         summary = evaluate(config)
-    except (TrainingInputError, ValueError, OSError) as error:
+    except (TrainingInputError, ExecutorError, ValueError, OSError) as error:
         print(f"avil-eval: {error}", file=sys.stderr)
         return EXIT_BAD_INPUT
     print(config.output / "report.md")

@@ -1,16 +1,17 @@
-"""Run the evaluation grid in parallel worker processes, resumably.
+"""Run the evaluation grid in parallel workers (local processes or a Ray cluster), resumably.
 
 Each finished trial is appended to `results.jsonl` in the output folder (flushed and synced)
 before the next one is reported, so an interrupted evaluation resumes where it stopped:
-trials whose key is already there are not run again.
+trials whose key is already there are not run again. Workers need no access to the output
+folder or the checkpoint folder: the checkpoint's files go to them as bytes
+(`ShippedCheckpoint`), and each trial's image strip comes back as bytes.
 """
 
 from __future__ import annotations
 
 import json
-import multiprocessing
 import os
-from collections.abc import Iterator
+import tempfile
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -21,6 +22,8 @@ from avil_model.evaluation.baseline import BaselinePolicy, SimBowlDetector
 from avil_model.evaluation.compatibility import require_matching_camera
 from avil_model.evaluation.grid import GridSpec, Trial, build_grid
 from avil_model.evaluation.rollout import Policy, RolloutConfig, TrialResult, run_rollout
+from avil_model.evaluation.shipped_checkpoint import ShippedCheckpoint
+from collector.executor import ExecutorConfig, WorkerSetup, start_executor, write_returned_file
 from collector.sim.feeding_sim import FeedingSim
 from collector.sim.scene import Scene, build_scene
 from collector.sim.scene_config import SceneConfig
@@ -37,7 +40,8 @@ class EvaluationConfig:
     checkpoint: Path | None = None  # the AVIL run's checkpoint folder; None: baseline only
     grid: GridSpec = field(default_factory=GridSpec)
     rollout: RolloutConfig = field(default_factory=RolloutConfig)
-    workers: int = 2  # worker processes, one trial at a time each
+    workers: int = 2  # local worker processes, one trial at a time each
+    ray_address: str | None = None  # "auto" or HOST:PORT: run the trials on that Ray cluster
     rollout_strips: int = 0  # image strips of this many trials per method, in rollouts/
 
 
@@ -60,11 +64,20 @@ STRIPS_FOLDER = "rollouts"
 
 _worker_policies: dict[str, Policy] = {}
 _worker_rollout: RolloutConfig | None = None
-_worker_strips: dict[str, Path] = {}  # trial key -> where its image strip goes
+_worker_strips: dict[str, str] = {}  # trial key -> file name of its image strip
+
+
+@dataclass(frozen=True)
+class TrialOutput:
+    """What a worker returns for one trial: its results row, and its image strip's PNG
+    bytes when the trial has one."""
+
+    row: dict[str, Any]
+    strip_png: bytes | None = None
 
 
 def _init_worker(
-    checkpoint: str | None, rollout: RolloutConfig, strips: dict[str, Path] | None = None
+    checkpoint: ShippedCheckpoint | None, rollout: RolloutConfig, strips: dict[str, str]
 ) -> None:
     """Load the AVIL policy once per worker process (one torch thread each)."""
     import torch
@@ -72,11 +85,11 @@ def _init_worker(
     global _worker_rollout
     torch.set_num_threads(1)
     _worker_rollout = rollout
-    _worker_strips.update(strips or {})
+    _worker_strips.clear()
+    _worker_strips.update(strips)
+    _worker_policies.clear()
     if checkpoint is not None:
-        from avil_model.evaluation.avil_rollout_policy import AvilRolloutPolicy
-
-        _worker_policies["avil"] = AvilRolloutPolicy.from_checkpoint(Path(checkpoint))
+        _worker_policies["avil"] = checkpoint.load_policy()
 
 
 def _policy_for(method: str, scene: Scene) -> Policy:
@@ -85,8 +98,9 @@ def _policy_for(method: str, scene: Scene) -> Policy:
     return _worker_policies[method]
 
 
-def run_trial(trial: Trial) -> dict[str, Any]:
-    """Run one trial in this process, on a fresh simulated station, and return its row."""
+def run_trial(trial: Trial) -> TrialOutput:
+    """Run one trial in this process, on a fresh simulated station; its strip, if it has
+    one, is drawn in a scratch folder and returned as bytes."""
     rollout = _worker_rollout or RolloutConfig()
     scene = build_scene(
         SceneConfig(
@@ -97,11 +111,15 @@ def run_trial(trial: Trial) -> dict[str, Any]:
             seed=trial.seed,
         )
     )
-    with SimStation(FeedingSim(scene), rollout.camera_hz) as station:
-        result: TrialResult = run_rollout(
-            station, _policy_for(trial.method, scene), rollout, _worker_strips.get(trial.key)
-        )
-    return {"key": trial.key, **trial.to_dict(), **result.to_dict()}
+    strip_name = _worker_strips.get(trial.key)
+    with tempfile.TemporaryDirectory(prefix="avil-strip-") as scratch:
+        strip_path = None if strip_name is None else Path(scratch) / strip_name
+        with SimStation(FeedingSim(scene), rollout.camera_hz) as station:
+            result: TrialResult = run_rollout(
+                station, _policy_for(trial.method, scene), rollout, strip_path
+            )
+        strip_png = None if strip_path is None else strip_path.read_bytes()
+    return TrialOutput({"key": trial.key, **trial.to_dict(), **result.to_dict()}, strip_png)
 
 
 def strip_paths(config: EvaluationConfig, trials: list[Trial]) -> dict[str, Path]:
@@ -115,19 +133,16 @@ def strip_paths(config: EvaluationConfig, trials: list[Trial]) -> dict[str, Path
     return paths
 
 
-def _rows(
-    config: EvaluationConfig, pending: list[Trial], strips: dict[str, Path]
-) -> Iterator[dict[str, Any]]:
-    checkpoint = None if config.checkpoint is None else str(config.checkpoint)
-    if config.workers <= 1:
-        _init_worker(checkpoint, config.rollout, strips)
-        yield from map(run_trial, pending)
+def _cut_torn_line(path: Path) -> None:
+    """Drop a last line that a kill left without its newline, so appended rows start on a
+    line of their own (`completed_results` ignores the torn line already)."""
+    if not path.exists():
         return
-    context = multiprocessing.get_context("spawn")
-    with context.Pool(
-        config.workers, initializer=_init_worker, initargs=(checkpoint, config.rollout, strips)
-    ) as pool:
-        yield from pool.imap_unordered(run_trial, pending)
+    data = path.read_bytes()
+    if data and not data.endswith(b"\n"):
+        with open(path, "r+b") as file:
+            file.truncate(data.rfind(b"\n") + 1)
+            os.fsync(file.fileno())
 
 
 def run_evaluation(config: EvaluationConfig) -> list[dict[str, Any]]:
@@ -135,20 +150,42 @@ def run_evaluation(config: EvaluationConfig) -> list[dict[str, Any]]:
     require_matching_camera(config.checkpoint, config.rollout)
     if "avil" in config.grid.methods and config.checkpoint is None:
         raise ValueError("evaluating avil needs a checkpoint; or evaluate the baseline alone")
-    if config.workers < 1:
-        raise ValueError(f"workers must be at least 1, got {config.workers}")
+    executor_config = ExecutorConfig(config.workers, config.ray_address)
     config.output.mkdir(parents=True, exist_ok=True)
     trials = build_grid(config.grid)
     done = completed_results(config.output)
     pending = [trial for trial in trials if trial.key not in done]
+    strips = strip_paths(config, trials)
+    _cut_torn_line(config.output / RESULTS_FILE)
+    if pending:
+        _run_trials(config, executor_config, pending, strips, done, len(trials))
+    return [done[trial.key] for trial in trials]
+
+
+def _run_trials(
+    config: EvaluationConfig,
+    executor_config: ExecutorConfig,
+    pending: list[Trial],
+    strips: dict[str, Path],
+    done: dict[str, dict[str, Any]],
+    total: int,
+) -> None:
+    """Run the pending trials on the executor, storing each row (and strip) as it comes."""
+    checkpoint = None if config.checkpoint is None else ShippedCheckpoint.read(config.checkpoint)
+    setup = WorkerSetup(
+        _init_worker, (checkpoint, config.rollout, {key: path.name for key, path in strips.items()})
+    )
     with (
+        start_executor(executor_config, setup) as executor,
         open(config.output / RESULTS_FILE, "a") as results_file,
-        tqdm(total=len(trials), initial=len(trials) - len(pending), desc="trials") as progress,
+        tqdm(total=total, initial=total - len(pending), desc="trials") as progress,
     ):
-        for row in _rows(config, pending, strip_paths(config, trials)):
+        for output in executor.map_unordered(run_trial, pending):
+            row = output.row
+            if output.strip_png is not None:
+                write_returned_file(strips[row["key"]], output.strip_png)
             results_file.write(json.dumps(row) + "\n")
             results_file.flush()
             os.fsync(results_file.fileno())
             done[row["key"]] = row
             progress.update()
-    return [done[trial.key] for trial in trials]

@@ -1,6 +1,7 @@
 """`avil-demos`: make scripted-expert demonstrations headless, over named conditions.
 
     avil-demos recordings/ --episodes 15 --bowls TG --foods granular --positions P1 P2 P3
+    avil-demos recordings/ --episodes 300 --ray auto    # on the Ray cluster of this head
 
 A thin layer over `collector.expert.demos.make_demos`. Prints the score distribution per
 condition and writes it beside the recordings. Exit codes: 0 success, 2 bad input (one
@@ -14,6 +15,7 @@ import sys
 from collections.abc import Sequence
 from pathlib import Path
 
+from collector.executor import ExecutorConfig, ExecutorError
 from collector.expert.demos import SUMMARY_FILE, DemosConfig, DemosSummary, make_demos
 from collector.expert.scripted_expert import ExpertConfig
 from collector.recording import contract
@@ -39,9 +41,10 @@ def main(argv: Sequence[str] | None = None) -> int:
                 still_s=arguments.still_s, hold_s=arguments.hold_s, push_rad=arguments.push_rad
             ),
         )
+        executor = ExecutorConfig(workers=arguments.workers, ray_address=arguments.ray)
         with handle_stop_signals():
-            summary = make_demos(config, progress=not arguments.quiet)
-    except (RecordingError, OSError, ValueError) as error:
+            summary = make_demos(config, progress=not arguments.quiet, executor=executor)
+    except (RecordingError, ExecutorError, OSError, ValueError) as error:
         print(f"{PROGRAM}: error: {error}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
@@ -106,6 +109,12 @@ def _parser() -> argparse.ArgumentParser:
         type=float,
         default=defaults.expert.push_rad,
         help="std of the white pushes on the servos the expert corrects (rad); 0: none",
+    )
+    parser.add_argument(
+        "--workers", type=int, default=1, help="local worker processes (default: this one)"
+    )
+    parser.add_argument(
+        "--ray", metavar="ADDRESS", help="record on a Ray cluster: auto or HEAD:PORT"
     )
     parser.add_argument("--quiet", action="store_true", help="no progress bar")
     return parser

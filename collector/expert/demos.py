@@ -6,6 +6,12 @@ and the same config makes the same episodes. Each episode is one recording named
 `expert_<bowl>_<food>_<position>[_distractors]_seed<seed>.mcap` in the folder; partial
 files a crash left there are recovered first. The score distribution per condition is
 written beside the recordings as `SUMMARY_FILE` (JSON).
+
+Episodes run on a `collector.executor` backend: in this process (the default), in local
+worker processes, or as tasks on a Ray cluster. Wherever it runs, a worker records its
+episode in a scratch folder of its own machine and returns the finished file's bytes; this
+process writes them into the folder atomically, so the folder needs no shared storage and
+holds only finished recordings (an episode cut off by a stop is not kept).
 """
 
 from __future__ import annotations
@@ -14,12 +20,14 @@ import dataclasses
 import itertools
 import json
 import os
+import tempfile
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 from tqdm import tqdm
 
+from collector.executor import ExecutorConfig, WorkerSetup, start_executor, write_returned_file
 from collector.expert.scripted_expert import ExpertConfig, ExpertEpisode, record_expert_episode
 from collector.recording import contract
 from collector.recording.recovery import RecoveryResult, recover_folder
@@ -198,10 +206,51 @@ class DemosSummary:
         }
 
 
-def make_demos(config: DemosConfig, progress: bool = True) -> DemosSummary:
-    """Recover the folder's partial files, record every planned episode, and write the
-    summary to `folder/SUMMARY_FILE`, also when stopped part-way (then it holds the
-    episodes finished). A name that exists already is refused before anything is made."""
+@dataclass(frozen=True)
+class EpisodeJob:
+    """One planned episode, as a worker gets it."""
+
+    index: int  # its place in `DemosConfig.planned_episodes`
+    scene_config: SceneConfig
+    name: str
+    expert: ExpertConfig
+
+
+@dataclass(frozen=True)
+class ReturnedEpisode:
+    """A worker's finished episode: how it went, and its recording's bytes."""
+
+    index: int
+    episode: ExpertEpisode  # its path is in the worker's scratch folder
+    recording: bytes
+
+
+_worker_ik: SpoonIK | None = None
+
+
+def _init_worker() -> None:
+    """One IK solver per worker process, reused by its episodes (same robot MJCF)."""
+    global _worker_ik
+    _worker_ik = SpoonIK()
+
+
+def record_returned_episode(job: EpisodeJob) -> ReturnedEpisode:
+    """Record one episode in a scratch folder of this machine and return it as bytes."""
+    with tempfile.TemporaryDirectory(prefix="avil-demo-") as scratch:
+        episode = record_expert_episode(
+            job.scene_config, Path(scratch), job.name, job.expert, _worker_ik
+        )
+        return ReturnedEpisode(job.index, episode, episode.path.read_bytes())
+
+
+def make_demos(
+    config: DemosConfig, progress: bool = True, executor: ExecutorConfig | None = None
+) -> DemosSummary:
+    """Recover the folder's partial files, record every planned episode on `executor` (this
+    process by default), and write the summary to `folder/SUMMARY_FILE`, also when stopped
+    part-way (then it holds the episodes finished). A name that exists already is refused
+    before anything is made."""
+    executor = executor or ExecutorConfig(workers=1)
     folder = config.folder
     folder.mkdir(parents=True, exist_ok=True)
     recovered = recover_folder(folder)
@@ -210,16 +259,27 @@ def make_demos(config: DemosConfig, progress: bool = True) -> DemosSummary:
         existing = contract.recording_path(folder, name)
         if existing.exists():
             raise FileExistsError(f"{existing}: exists already; choose another seed")
-    ik = SpoonIK()
-    done: list[tuple[Condition, ExpertEpisode]] = []
+    jobs = [
+        EpisodeJob(index, scene_config, name, config.expert)
+        for index, (_, scene_config, name) in enumerate(planned)
+    ]
+    done: dict[int, tuple[Condition, ExpertEpisode]] = {}
     try:
-        with tqdm(planned, desc="expert demos", unit="episode", disable=not progress) as bar:
-            for condition, scene_config, name in bar:
-                episode = record_expert_episode(scene_config, folder, name, config.expert, ik)
-                done.append((condition, episode))
-                bar.set_postfix_str(f"last {condition.label}: score {episode.outcome.score:g}")
+        with (
+            start_executor(executor, WorkerSetup(_init_worker)) as workers,
+            tqdm(total=len(jobs), desc="expert demos", unit="episode", disable=not progress) as bar,
+        ):
+            for returned in workers.map_unordered(record_returned_episode, jobs):
+                condition, _, name = planned[returned.index]
+                path = contract.recording_path(folder, name)
+                write_returned_file(path, returned.recording)
+                done[returned.index] = (condition, dataclasses.replace(returned.episode, path=path))
+                bar.set_postfix_str(
+                    f"last {condition.label}: score {returned.episode.outcome.score:g}"
+                )
+                bar.update()
     finally:
-        summary = DemosSummary.of(config, recovered, done)
+        summary = DemosSummary.of(config, recovered, [done[index] for index in sorted(done)])
         write_summary(summary, folder / SUMMARY_FILE)
     return summary
 
