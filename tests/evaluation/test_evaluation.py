@@ -78,6 +78,9 @@ def test_interrupted_evaluation_resumes_without_redoing_trials(
     resumed = run_evaluation(config)
     assert [trial.trial_index for trial in ran] == [1]
     assert [row["score"] for row in resumed] == [row["score"] for row in rows]
+    # The torn line is cut before the resumed row is appended: every line is one whole row.
+    lines = results.read_text().splitlines()
+    assert [json.loads(line)["trial_index"] for line in lines] == [0, 1]
 
     summary = write_report(resumed, {}, tmp_path, ["note"])
     report = json.loads((tmp_path / "report.json").read_text())
