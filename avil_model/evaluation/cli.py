@@ -4,6 +4,7 @@ avil-eval runs/tg/checkpoint --output eval/tg             # the paper's grid, 5 
 avil-eval --output eval/baseline                          # the baseline alone
 avil-eval runs/tg/checkpoint --output eval/quick --trials 1 --bowl TG --food granular
 avil-eval --combine eval/seed-0 eval/seed-1 eval/seed-2 --output eval/seeds   # one report
+avil-eval runs/tg/checkpoint --output eval/tg --ray auto  # on the Ray cluster of this head
 """
 
 from __future__ import annotations
@@ -20,6 +21,7 @@ from avil_model.evaluation.rollout import RolloutConfig
 from avil_model.evaluation.runner import EvaluationConfig, run_evaluation
 from avil_model.evaluation.runs import load_runs, load_trained_conditions, tag_run, union_conditions
 from avil_model.training.trained_conditions import positions_near_training, trained_conditions
+from collector.executor import ExecutorError
 from collector.recording import contract
 
 EXIT_BAD_INPUT = 2
@@ -41,6 +43,9 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--output", type=Path, required=True, help="folder for results + report")
     parser.add_argument("--trials", type=int, default=GridSpec.trials, help="trials per condition")
     parser.add_argument("--workers", type=int, default=2, help="parallel worker processes")
+    parser.add_argument(
+        "--ray", metavar="ADDRESS", help="run the trials on a Ray cluster: auto or HEAD:PORT"
+    )
     parser.add_argument("--method", action="append", choices=METHODS, help="default: both")
     for name in contract.CONDITION_KEYS:
         parser.add_argument(f"--{name}", action="append", default=[], help=f"only this {name}")
@@ -73,6 +78,7 @@ def config_from_args(args: argparse.Namespace) -> EvaluationConfig:
         ),
         rollout=RolloutConfig(timeout_s=args.timeout_s),
         workers=args.workers,
+        ray_address=args.ray,
         rollout_strips=args.save_rollouts,
     )
 
@@ -118,7 +124,7 @@ def main(argv: Sequence[str] | None = None) -> int:
             summary = combine(_combined_runs(args), args.output)
         else:
             summary = evaluate(config_from_args(args))
-    except (TrainingInputError, ValueError, OSError) as error:
+    except (TrainingInputError, ExecutorError, ValueError, OSError) as error:
         print(f"avil-eval: {error}", file=sys.stderr)
         return EXIT_BAD_INPUT
     print(args.output / "report.md")

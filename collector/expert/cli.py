@@ -3,6 +3,7 @@
     avil-demos recordings/ --episodes 15 --bowls TG --foods granular --positions P1 P2 P3
     avil-demos recordings/ --episodes 30 --region            # bowls over the table region
     avil-demos recordings/ --conditions lab.toml --bowls soup_bowl --positions near_left
+    avil-demos recordings/ --episodes 300 --ray auto         # on the Ray cluster of this head
 
 A thin layer over `collector.expert.demos.make_demos`. Prints the score distribution per
 condition and writes it beside the recordings. Exit codes: 0 success, 2 bad input (one
@@ -16,6 +17,7 @@ import sys
 from collections.abc import Sequence
 from pathlib import Path
 
+from collector.executor import ExecutorConfig, ExecutorError
 from collector.expert.demos import (
     REGION_LAYOUTS,
     SUMMARY_FILE,
@@ -54,9 +56,10 @@ def main(argv: Sequence[str] | None = None) -> int:
             distractor_set=arguments.distractor_set,
             conditions=conditions_from_file(arguments.conditions),
         )
+        executor = ExecutorConfig(workers=arguments.workers, ray_address=arguments.ray)
         with handle_stop_signals():
-            summary = make_demos(config, progress=not arguments.quiet)
-    except (RecordingError, OSError, ValueError) as error:
+            summary = make_demos(config, progress=not arguments.quiet, executor=executor)
+    except (RecordingError, ExecutorError, OSError, ValueError) as error:
         print(f"{PROGRAM}: error: {error}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
@@ -190,6 +193,12 @@ def _parser() -> argparse.ArgumentParser:
         type=float,
         default=defaults.expert.push_rad,
         help="std of the white pushes on the servos the expert corrects (rad); 0: none",
+    )
+    parser.add_argument(
+        "--workers", type=int, default=1, help="local worker processes (default: this one)"
+    )
+    parser.add_argument(
+        "--ray", metavar="ADDRESS", help="record on a Ray cluster: auto or HEAD:PORT"
     )
     parser.add_argument("--quiet", action="store_true", help="no progress bar")
     return parser
