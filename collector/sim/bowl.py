@@ -2,9 +2,17 @@
 
 Bowl frame: origin at the centre of the bowl's outer bottom on the table top, +z up. The
 inner floor is at `floor_thickness_m`, the rim at `floor_thickness_m + depth_m`.
+
+A fixed bowl is part of the world. A free bowl has a free joint, the mass and inertia of its
+drawn wall (MuJoCo integrates the closed mesh at the material's density) and a ring of
+small feet, the only geoms that touch the table, with the material's friction on it: the
+shell and the floor never collide with the environment, so the bowl rests on the feet alone
+and their sphere-box contacts keep it still.
 """
 
 from __future__ import annotations
+
+from dataclasses import dataclass
 
 import mujoco
 import numpy as np
@@ -18,6 +26,26 @@ BOWL_VISUAL_GEOM = "bowl_visual"
 _WALL_SEGMENTS = 24
 _LATHE_SEGMENTS = 48
 _COLLISION_GROUP = 3  # hidden in renders, as Menagerie hides its collision geoms
+_FOOT_COUNT = 8
+
+
+@dataclass(frozen=True)
+class BowlMaterial:
+    """What a bowl is made of, as far as the physics of a free bowl needs it."""
+
+    name: str
+    density_kg_m3: float
+    table_friction: float  # sliding friction coefficient of the bowl's foot on the table
+
+
+GLASS = BowlMaterial("glass", density_kg_m3=2500.0, table_friction=0.5)
+POLYPROPYLENE = BowlMaterial("polypropylene", density_kg_m3=900.0, table_friction=0.35)
+
+
+def material_of(bowl: BowlSpec) -> BowlMaterial:
+    """Glass for a transparent bowl, polypropylene for an opaque one: the paper's bowls are
+    one glass bowl and three plastic ones, so transparency names the material."""
+    return GLASS if bowl.transparent else POLYPROPYLENE
 
 
 def floor_thickness_m(bowl: BowlSpec) -> float:
@@ -44,9 +72,14 @@ def outer_profile_m(bowl: BowlSpec) -> np.ndarray:
 
 
 def add_bowl(
-    spec: mujoco.MjSpec, bowl: BowlSpec, center_xy_m: tuple[float, float], material: str
+    spec: mujoco.MjSpec,
+    bowl: BowlSpec,
+    center_xy_m: tuple[float, float],
+    material: str,
+    fixed: bool = True,
 ) -> mujoco.MjsBody:
-    """Add the bowl at `center_xy_m` on the table top (z = 0) and return its body."""
+    """Add the bowl at `center_xy_m` on the table top (z = 0) and return its body; with
+    `fixed` False it is a free body standing on its feet."""
     body = spec.worldbody.add_body(name=BOWL_BODY, pos=[center_xy_m[0], center_xy_m[1], 0.0])
     mesh_name = f"bowl_{bowl.name}_mesh"
     vertices, faces = _lathe_mesh(bowl)
@@ -54,7 +87,7 @@ def add_bowl(
         name=mesh_name,
         uservert=vertices.ravel().tolist(),
         userface=faces.ravel().tolist(),
-        inertia=mujoco.mjtMeshInertia.mjMESH_INERTIA_SHELL,
+        inertia=mujoco.mjtMeshInertia.mjMESH_INERTIA_EXACT,
     )
     visual = body.add_geom(
         name=BOWL_VISUAL_GEOM,
@@ -62,13 +95,43 @@ def add_bowl(
         meshname=mesh_name,
         material=material,
         group=1,
+        density=material_of(bowl).density_kg_m3,  # the body's mass and inertia: the wall's
     )
     collision.make_visual_only(visual)
     for geom in _add_collision_shell(body, bowl):
         collision.assign(geom, collision.ENVIRONMENT)
         geom.group = _COLLISION_GROUP
         geom.friction = [0.6, 0.005, 0.0001]
+        geom.density = 0.0
+    if not fixed:
+        body.add_freejoint()
+        _add_feet(body, bowl)
     return body
+
+
+def _add_feet(body: mujoco.MjsBody, bowl: BowlSpec) -> None:
+    """Spheres under the floor's edge that touch the table (and distractors) and nothing else:
+    they collide with the environment, which the environment's own masks leave out."""
+    radius = bowl.wall_thickness_m / 2
+    friction = material_of(bowl).table_friction
+    for index in range(_FOOT_COUNT):
+        azimuth = 2 * np.pi * index / _FOOT_COUNT
+        geom = body.add_geom(
+            name=f"bowl_foot_{index}",
+            type=mujoco.mjtGeom.mjGEOM_SPHERE,
+            size=[radius, 0, 0],
+            pos=[
+                bowl.floor_radius_m * np.cos(azimuth),
+                bowl.floor_radius_m * np.sin(azimuth),
+                radius,
+            ],
+            friction=[friction, 0.005, 0.0001],
+            priority=1,  # the foot's friction, not the table's, decides the contact
+            density=0.0,
+            group=_COLLISION_GROUP,
+        )
+        geom.contype = 0
+        geom.conaffinity = collision.ENVIRONMENT
 
 
 def _add_collision_shell(body: mujoco.MjsBody, bowl: BowlSpec) -> list[mujoco.MjsGeom]:

@@ -118,6 +118,7 @@ class FeedingSim:
             self.food_positions_m,
             self.data.xpos[cup],
             self.data.xmat[cup].reshape(3, 3),
+            self.scene.T_world_bowl(self.data.qpos),
         )
 
     def success_score(self) -> float:

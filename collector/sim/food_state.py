@@ -8,6 +8,8 @@ pieces, with thresholds in `ScoreThresholds`:
   `_HEAP_HEIGHT_M` (heaped pieces count);
 - in bowl: within the bowl's inner footprint, below the rim;
 - spilled: outside the bowl's outer footprint and below the rim (table, floor);
+
+both in the bowl's frame at its pose now, which a free bowl changes when pushed;
 - elsewhere: the rest (on the rim, stuck under or beside the spoon, in the air); these are
   neither acquired nor spilled.
 
@@ -27,9 +29,13 @@ _HEAP_HEIGHT_M = 0.035
 
 
 def food_state(
-    scene: Scene, food_pos_world_m: np.ndarray, cup_pos_world_m: np.ndarray, cup_rot: np.ndarray
+    scene: Scene,
+    food_pos_world_m: np.ndarray,
+    cup_pos_world_m: np.ndarray,
+    cup_rot: np.ndarray,
+    T_world_bowl: np.ndarray,
 ) -> FoodState:
-    """Classify each piece (world positions) against the bowl and the spoon cup's pose."""
+    """Classify each piece (world positions) against the bowl's and the spoon cup's poses."""
     radius = scene.food.piece_radius_m
     pieces = np.atleast_2d(food_pos_world_m)
     in_cup_frame = (pieces - cup_pos_world_m) @ cup_rot
@@ -40,11 +46,12 @@ def food_state(
         (in_outline <= 1.0) & (in_cup_frame[:, 2] > 0) & (in_cup_frame[:, 2] < _HEAP_HEIGHT_M)
     )
 
-    radial = np.linalg.norm(pieces[:, :2] - scene.bowl_xy_m, axis=1)
-    below_rim = pieces[:, 2] < rim_height_m(scene.bowl) + radius
+    in_bowl_frame = (pieces - T_world_bowl[:3, 3]) @ T_world_bowl[:3, :3]
+    radial = np.linalg.norm(in_bowl_frame[:, :2], axis=1)
+    below_rim = in_bowl_frame[:, 2] < rim_height_m(scene.bowl) + radius
     in_bowl = ~in_spoon & below_rim & (radial < scene.bowl.top_radius_m)
     outside = radial > scene.bowl.top_radius_m + 2 * scene.bowl.wall_thickness_m + radius
-    spilled = ~in_spoon & (pieces[:, 2] < rim_height_m(scene.bowl)) & outside
+    spilled = ~in_spoon & (in_bowl_frame[:, 2] < rim_height_m(scene.bowl)) & outside
     count_in_spoon, count_in_bowl, count_spilled = (
         int(in_spoon.sum()),
         int(in_bowl.sum()),

@@ -46,7 +46,7 @@ class Scene:
     bowl: BowlSpec
     food: FoodSpec
     spoon: SpoonSpec
-    bowl_xy_m: np.ndarray  # bowl centre on the table, world frame, after jitter
+    bowl_xy_m: np.ndarray  # bowl centre placed on the table, world frame, after jitter
     distractor_xy_m: dict[str, np.ndarray]
     intrinsics: CameraIntrinsics
     T_world_cam: np.ndarray  # optical frame (x right, y down, z forward) in the world
@@ -60,10 +60,25 @@ class Scene:
     camera_id: int
     bowl_body_id: int
     bowl_visual_geom_id: int
+    bowl_qpos_adr: int | None  # first qpos index of a free bowl's joint; None: fixed bowl
 
     @property
     def food_count(self) -> int:
         return len(self.food_qpos_adr)
+
+    def T_world_bowl(self, qpos: np.ndarray | None = None) -> np.ndarray:
+        """The bowl frame (4x4) in the world in configuration `qpos` (None: as built): where
+        it was placed when fixed, its free joint's pose when free."""
+        T = np.eye(4)
+        if self.bowl_qpos_adr is None or qpos is None:
+            T[:2, 3] = self.bowl_xy_m
+            return T
+        pose = qpos[self.bowl_qpos_adr : self.bowl_qpos_adr + 7]
+        T[:3, 3] = pose[:3]
+        rotation = np.zeros(9)
+        mujoco.mju_quat2Mat(rotation, pose[3:])
+        T[:3, :3] = rotation.reshape(3, 3)
+        return T
 
 
 def build_scene(config: SceneConfig) -> Scene:
@@ -79,7 +94,13 @@ def build_scene(config: SceneConfig) -> Scene:
     _set_physics_and_visuals(spec, config)
     _add_room(spec)
     _add_camera(spec, config)
-    add_bowl(spec, bowl, (bowl_xy[0], bowl_xy[1]), material=f"bowl_{bowl.name}")
+    add_bowl(
+        spec,
+        bowl,
+        (bowl_xy[0], bowl_xy[1]),
+        material=f"bowl_{bowl.name}",
+        fixed=config.bowl_fixed,
+    )
     count = piece_count(bowl, food) if config.food_pieces is None else config.food_pieces
     add_food(spec, bowl, food, count, (bowl_xy[0], bowl_xy[1]), rng)
     distractor_xy: dict[str, np.ndarray] = {}
@@ -267,6 +288,7 @@ def _index_scene(
         if model.body(index).name.startswith(FOOD_PIECE_PREFIX)
     ]
     food_joints = [int(model.body_jntadr[body.id]) for body in food_bodies]
+    bowl_joint = int(model.body_jntadr[model.body(BOWL_BODY).id])
     return Scene(
         config=config,
         model=model,
@@ -287,4 +309,5 @@ def _index_scene(
         camera_id=model.camera(CAMERA_NAME).id,
         bowl_body_id=model.body(BOWL_BODY).id,
         bowl_visual_geom_id=model.geom(BOWL_VISUAL_GEOM).id,
+        bowl_qpos_adr=None if bowl_joint < 0 else int(model.jnt_qposadr[bowl_joint]),
     )

@@ -44,6 +44,7 @@ class SceneConfig:
     position: str = "P1"  # one of conditions.POSITIONS_M
     jitter_m: float = 0.02  # bowl placed uniformly within ±jitter_m of the position, x and y
     distractors: bool = False  # water bottle, apple, jelly jar and knife on the table
+    bowl_fixed: bool = True  # False: a free bowl the spoon can push (collector.sim.bowl)
     seed: int = 0  # drives jitter, distractor placement and food packing
     camera: CameraConfig = dataclasses.field(default_factory=CameraConfig)
     score: ScoreThresholds = dataclasses.field(default_factory=ScoreThresholds)

@@ -6,10 +6,11 @@ a snapshot of the state at the tick they were requested at, while the physics go
 `capture_frame` renders in the caller's thread. The worker starts with the first request
 and the caller's camera with the first capture: a station nobody looks at renders nothing.
 
-Ground truth is exact: the scene's bowl box, the spoon tip, the food state, the cup's height
-and the arm's contacts with the bowl. A frame's is that of the state it shows (its snapshot,
-posed); `ground_truth()` reads the physics as it stands, whose body poses are those at the
-start of its last physics step, as `FeedingSim.tip_pose` and `food_state` read them.
+Ground truth is exact: the box of the bowl where it stands, the spoon tip, the food state,
+the cup's height and the arm's contacts with the bowl. A frame's is that of the state it
+shows (its snapshot, posed); `ground_truth()` reads the physics as it stands, whose body
+poses are those at the start of its last physics step, as `FeedingSim.tip_pose` and
+`food_state` read them.
 Contacts are not part of a snapshot, so a frame's `touches_bowl` is read from the physics
 when the frame is requested.
 """
@@ -66,7 +67,6 @@ class SimStation:
         self.sim = sim
         self.scene = sim.scene
         self._camera_hz = camera_hz
-        self._bowl_box = bowl_box_px(self.scene)
         self._rim_height_m = rim_height_m(self.scene.bowl)
         self._worker: CameraWorker | None = None  # started by the first request
         self._requested: deque[tuple[float, bool]] = deque()  # (time_s, touches) in order
@@ -207,9 +207,10 @@ class SimStation:
         """Ground truth of the state `qpos` with the tip and cup poses it puts them at."""
         scene = self.scene
         food_xyz_m = qpos[scene.food_qpos_adr[:, None] + np.arange(3)].reshape(-1, 3)
-        state = food_state(scene, food_xyz_m, cup_pos_m, cup_rot)
+        T_world_bowl = scene.T_world_bowl(qpos)
+        state = food_state(scene, food_xyz_m, cup_pos_m, cup_rot, T_world_bowl)
         return SimGroundTruth(
-            bowl_box=self._bowl_box,
+            bowl_box=bowl_box_px(scene, T_world_bowl),
             spoon_tip=SpoonTipPose.from_rotation(tip_pos_m, tip_rot),
             food_state=state,
             cup_height_m=float(cup_pos_m[2]),

@@ -29,7 +29,10 @@ def truth_of_state(scene: Scene, qpos: np.ndarray) -> tuple[SpoonTipPose, FoodSt
     )
     food_xyz = qpos[scene.food_qpos_adr[:, None] + np.arange(3)].reshape(-1, 3)
     cup = scene.cup_body_id
-    return tip, food_state(scene, food_xyz, data.xpos[cup], data.xmat[cup].reshape(3, 3))
+    T_world_bowl = scene.T_world_bowl(qpos)
+    return tip, food_state(
+        scene, food_xyz, data.xpos[cup], data.xmat[cup].reshape(3, 3), T_world_bowl
+    )
 
 
 def test_requested_frames_show_the_state_and_time_they_were_requested_at() -> None:
