@@ -5,11 +5,11 @@ coordinates; the spoon moves there in a straight line at one fixed height and or
 (no path planning, so it can hit the rim, as at the paper's P2); wrist 2 turns by -0.6 rad
 to scoop; the arm lifts. One setting for every bowl, food and position.
 
-The box comes from a `BowlDetector`. In simulation it is `SimBowlDetector`, the scene's
-exact bowl box: the baseline's best case. The centroid pixel's ray, through the station's
-camera intrinsics and pose, is intersected with the table plane raised to a typical bowl's
-half height (`plane_height_m`), the calibration a depth camera gives the real setup
-implicitly.
+The box comes from a `BowlDetector`. In simulation it is `SimBowlDetector`, the station's
+exact ground-truth box of the bowl where it stands now: the baseline's best case. The
+centroid pixel's ray, through the station's camera intrinsics and pose, is intersected with
+the table plane raised to a typical bowl's half height (`plane_height_m`), the calibration
+a depth camera gives the real setup implicitly.
 """
 
 from __future__ import annotations
@@ -23,10 +23,8 @@ from avil_model.evaluation.rollout import Observation
 from collector.expert.scoop import cup_rotation
 from collector.recording.contract import JOINT_NAMES
 from collector.recording.types import BoxPx, CameraIntrinsics
-from collector.sim.bowl_box import bowl_box_px
 from collector.sim.ik import SpoonIK
-from collector.sim.scene import Scene
-from collector.station import StationDescription
+from collector.station import Station, StationDescription
 
 _WRIST_2 = JOINT_NAMES.index("wrist_2_joint")
 
@@ -41,15 +39,17 @@ class BowlDetector(Protocol):
 
 
 class SimBowlDetector:
-    """The exact box of the scene's bowl, from its geometry: no image needed."""
+    """The exact box of the bowl from the station's ground truth (a simulation's, from the
+    bowl's geometry at its pose now): no image needed."""
 
     needs_camera = False
 
-    def __init__(self, scene: Scene) -> None:
-        self.scene = scene
+    def __init__(self, station: Station) -> None:
+        self.station = station
 
-    def detect(self, rgb: np.ndarray | None) -> BoxPx:
-        return bowl_box_px(self.scene)
+    def detect(self, rgb: np.ndarray | None) -> BoxPx | None:
+        truth = self.station.ground_truth()
+        return None if truth is None else truth.bowl_box
 
 
 @dataclass(frozen=True)

@@ -36,6 +36,9 @@ def parse_config(argv: Sequence[str] | None = None) -> EvaluationConfig:
     for name in contract.CONDITION_KEYS:
         parser.add_argument(f"--{name}", action="append", default=[], help=f"only this {name}")
     parser.add_argument("--no-distractor-test", action="store_true")
+    parser.add_argument(
+        "--free-bowl", action="store_true", help="a free bowl the spoon can push, not a fixed one"
+    )
     parser.add_argument("--seed", type=int, default=0, help="base seed of the trial scenes")
     parser.add_argument("--timeout-s", type=float, default=RolloutConfig.timeout_s)
     parser.add_argument(
@@ -58,6 +61,7 @@ def parse_config(argv: Sequence[str] | None = None) -> EvaluationConfig:
             trials=args.trials,
             distractor_test=not args.no_distractor_test,
             base_seed=args.seed,
+            bowl_fixed=not args.free_bowl,
         ),
         rollout=RolloutConfig(timeout_s=args.timeout_s),
         workers=args.workers,

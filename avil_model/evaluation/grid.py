@@ -30,11 +30,13 @@ class Trial:
     distractors: bool
     trial_index: int
     seed: int  # scene seed: bowl jitter, food packing, distractor placement
+    bowl_fixed: bool  # False: a free bowl the spoon can push
 
     @property
     def key(self) -> str:
         """A stable identifier, used to resume an interrupted evaluation."""
         scene = "distractors" if self.distractors else "clear"
+        scene += "" if self.bowl_fixed else "-free-bowl"
         return f"{self.method}/{self.bowl}/{self.food}/{self.position}/{scene}/{self.trial_index}"
 
     def to_dict(self) -> dict[str, Any]:
@@ -52,6 +54,7 @@ class GridSpec:
     trials: int = 5
     distractor_test: bool = True
     base_seed: int = 0
+    bowl_fixed: bool = True  # False: every scene's bowl is free (SceneConfig.bowl_fixed)
 
     def __post_init__(self) -> None:
         if self.trials < 1:
@@ -98,6 +101,7 @@ def build_grid(spec: GridSpec) -> list[Trial]:
             distractors=distractors,
             trial_index=index,
             seed=scene_seed(spec.base_seed, bowl, food, position, index),
+            bowl_fixed=spec.bowl_fixed,
         )
         for method in spec.methods
         for bowl, food, position, distractors in scenes

@@ -22,7 +22,7 @@ from avil_model.evaluation.compatibility import require_matching_camera
 from avil_model.evaluation.grid import GridSpec, Trial, build_grid
 from avil_model.evaluation.rollout import Policy, RolloutConfig, TrialResult, run_rollout
 from collector.sim.feeding_sim import FeedingSim
-from collector.sim.scene import Scene, build_scene
+from collector.sim.scene import build_scene
 from collector.sim.scene_config import SceneConfig
 from collector.sim.station import SimStation
 
@@ -79,9 +79,9 @@ def _init_worker(
         _worker_policies["avil"] = AvilRolloutPolicy.from_checkpoint(Path(checkpoint))
 
 
-def _policy_for(method: str, scene: Scene) -> Policy:
+def _policy_for(method: str, station: SimStation) -> Policy:
     if method == "baseline":
-        return BaselinePolicy(SimBowlDetector(scene))
+        return BaselinePolicy(SimBowlDetector(station))
     return _worker_policies[method]
 
 
@@ -95,11 +95,12 @@ def run_trial(trial: Trial) -> dict[str, Any]:
             position=trial.position,
             distractors=trial.distractors,
             seed=trial.seed,
+            bowl_fixed=trial.bowl_fixed,
         )
     )
     with SimStation(FeedingSim(scene), rollout.camera_hz) as station:
         result: TrialResult = run_rollout(
-            station, _policy_for(trial.method, scene), rollout, _worker_strips.get(trial.key)
+            station, _policy_for(trial.method, station), rollout, _worker_strips.get(trial.key)
         )
     return {"key": trial.key, **trial.to_dict(), **result.to_dict()}
 

@@ -40,14 +40,14 @@ def commands(policy: BaselinePolicy, frames: int) -> np.ndarray:
 
 
 def test_the_simulated_detector_aims_at_the_bowl() -> None:
-    box = SimBowlDetector(SCENE).detect(None)
+    box = SimBowlDetector(STATION).detect(None)
     assert box == bowl_box_px(SCENE)
     goal_xy = box_centroid_on_plane_m(box, DESCRIPTION.camera, DESCRIPTION.T_world_cam, 0.03)
     assert np.linalg.norm(goal_xy - SCENE.bowl_xy_m) < 0.02
 
 
 def test_a_detector_that_misses_the_bowl_at_first_delays_the_motion() -> None:
-    immediate = commands(BaselinePolicy(SimBowlDetector(SCENE)), 60)
+    immediate = commands(BaselinePolicy(SimBowlDetector(STATION)), 60)
     delayed = commands(BaselinePolicy(LateDetector(misses=3)), 63)
     np.testing.assert_array_equal(delayed[:3], np.repeat(STATION.joint_targets_rad[None], 3, 0))
     np.testing.assert_array_equal(delayed[3:], immediate)

@@ -25,7 +25,7 @@ from collector.sim.station import SimStation
 def baseline_trial(scene_config: SceneConfig) -> TrialResult:
     scene = build_scene(scene_config)
     with SimStation(FeedingSim(scene)) as station:
-        return run_rollout(station, BaselinePolicy(SimBowlDetector(scene)))
+        return run_rollout(station, BaselinePolicy(SimBowlDetector(station)))
 
 
 def test_baseline_acquires_food_at_p1_and_is_deterministic() -> None:
