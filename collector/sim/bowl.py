@@ -5,9 +5,10 @@ inner floor is at `floor_thickness_m`, the rim at `floor_thickness_m + depth_m`.
 
 A fixed bowl is part of the world. A free bowl has a free joint, the mass and inertia of its
 drawn wall (MuJoCo integrates the closed mesh at the material's density) and a ring of
-small feet, the only geoms that touch the table, with the material's friction on it: the
-shell and the floor never collide with the environment, so the bowl rests on the feet alone
-and their sphere-box contacts keep it still.
+small feet, its only geoms that touch the table, at the material's friction on a table: the
+shell and the floor never collide with the environment, so the bowl rests on the feet alone,
+whose sphere-box contacts (one each, eight in all) hold it still where a single convex
+contact under a flat floor would let it rock.
 """
 
 from __future__ import annotations
@@ -76,7 +77,7 @@ def add_bowl(
     bowl: BowlSpec,
     center_xy_m: tuple[float, float],
     material: str,
-    fixed: bool = True,
+    fixed: bool,
 ) -> mujoco.MjsBody:
     """Add the bowl at `center_xy_m` on the table top (z = 0) and return its body; with
     `fixed` False it is a free body standing on its feet."""
