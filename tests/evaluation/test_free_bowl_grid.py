@@ -1,0 +1,35 @@
+"""`avil-eval --free-bowl` reaches every trial's scene, and its trials never resume from a
+fixed-bowl grid's."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+import avil_model.evaluation.runner as evaluation
+from avil_model.evaluation.cli import parse_config
+from avil_model.evaluation.grid import build_grid
+from avil_model.evaluation.rollout import RolloutConfig
+from collector.sim.scene import Scene, build_scene
+from collector.sim.scene_config import SceneConfig
+
+
+def test_free_bowl_reaches_the_trial_scene(monkeypatch: pytest.MonkeyPatch, tmp_path: Path) -> None:
+    argv = ["--output", str(tmp_path), "--bowl", "PS", "--food", "liquid", "--position", "P2"]
+    fixed = build_grid(parse_config([*argv, "--trials", "1"]).grid)
+    free = build_grid(parse_config([*argv, "--trials", "1", "--free-bowl"]).grid)
+    assert [trial.bowl_fixed for trial in fixed + free] == [True, False]
+    assert fixed[0].key != free[0].key and fixed[0].seed == free[0].seed
+
+    built: list[Scene] = []
+
+    def build_and_keep(config: SceneConfig) -> Scene:
+        built.append(build_scene(config))
+        return built[-1]
+
+    monkeypatch.setattr(evaluation, "build_scene", build_and_keep)
+    monkeypatch.setattr(evaluation, "_worker_rollout", RolloutConfig(timeout_s=0.2))
+    row = evaluation.run_trial(free[0])
+    assert row["bowl_fixed"] is False
+    assert built[0].config.bowl_fixed is False and built[0].bowl_qpos_adr is not None
