@@ -31,6 +31,7 @@ class Trial:
     distractors: bool
     trial_index: int
     seed: int  # scene seed: bowl jitter, food packing, distractor placement
+    bowl_fixed: bool = True  # False: a free bowl the spoon can push
     conditions: ConditionSet = field(
         default_factory=lambda: PAPER_CONDITIONS, compare=False, repr=False
     )
@@ -43,6 +44,7 @@ class Trial:
             position=self.position,
             distractors=self.distractors,
             seed=self.seed,
+            bowl_fixed=self.bowl_fixed,
             conditions=self.conditions,
         )
 
@@ -50,6 +52,7 @@ class Trial:
     def key(self) -> str:
         """A stable identifier, used to resume an interrupted evaluation."""
         scene = "distractors" if self.distractors else "clear"
+        scene += "" if self.bowl_fixed else "-free-bowl"
         return f"{self.method}/{self.bowl}/{self.food}/{self.position}/{scene}/{self.trial_index}"
 
     def to_dict(self) -> dict[str, Any]:
@@ -71,6 +74,7 @@ class GridSpec:
     trials: int = 5
     distractor_test: bool = True
     base_seed: int = 0
+    bowl_fixed: bool = True  # False: every scene's bowl is free (SceneConfig.bowl_fixed)
     conditions: ConditionSet = field(default_factory=lambda: PAPER_CONDITIONS)
 
     def __post_init__(self) -> None:
@@ -118,6 +122,7 @@ def build_grid(spec: GridSpec) -> list[Trial]:
             distractors=distractors,
             trial_index=index,
             seed=scene_seed(spec.base_seed, bowl, food, position, index),
+            bowl_fixed=spec.bowl_fixed,
             conditions=spec.conditions,
         )
         for method in spec.methods

@@ -25,7 +25,7 @@ from avil_model.evaluation.rollout import Policy, RolloutConfig, TrialResult, ru
 from avil_model.evaluation.shipped_checkpoint import ShippedCheckpoint
 from collector.executor import ExecutorConfig, WorkerSetup, start_executor, write_returned_file
 from collector.sim.feeding_sim import FeedingSim
-from collector.sim.scene import Scene, build_scene
+from collector.sim.scene import build_scene
 from collector.sim.station import SimStation
 
 RESULTS_FILE = "results.jsonl"
@@ -91,9 +91,9 @@ def _init_worker(
         _worker_policies["avil"] = checkpoint.load_policy()
 
 
-def _policy_for(method: str, scene: Scene) -> Policy:
+def _policy_for(method: str, station: SimStation) -> Policy:
     if method == "baseline":
-        return BaselinePolicy(SimBowlDetector(scene))
+        return BaselinePolicy(SimBowlDetector(station))
     return _worker_policies[method]
 
 
@@ -107,7 +107,7 @@ def run_trial(trial: Trial) -> TrialOutput:
         strip_path = None if strip_name is None else Path(scratch) / strip_name
         with SimStation(FeedingSim(scene), rollout.camera_hz) as station:
             result: TrialResult = run_rollout(
-                station, _policy_for(trial.method, scene), rollout, strip_path
+                station, _policy_for(trial.method, station), rollout, strip_path
             )
         strip_png = None if strip_path is None else strip_path.read_bytes()
     return TrialOutput({"key": trial.key, **trial.to_dict(), **result.to_dict()}, strip_png)

@@ -53,6 +53,7 @@ class SceneConfig:
     jitter_m: float = 0.02  # bowl placed uniformly within ±jitter_m of the position, x and y
     distractors: bool = False  # the props of `distractor_set` on the table
     distractor_set: str = PAPER_DISTRACTOR_SET  # a distractor set of `conditions`
+    bowl_fixed: bool = True  # False: a free bowl the spoon can push (collector.sim.bowl)
     seed: int = 0  # drives jitter, distractor placement and food packing
     camera: CameraConfig = dataclasses.field(default_factory=CameraConfig)
     score: ScoreThresholds = dataclasses.field(default_factory=ScoreThresholds)
