@@ -2,6 +2,7 @@
 
 avil-pipeline --output pipeline                              # the paper's setup, seed 0
 avil-pipeline --output pipeline --seeds 0 1 2                # three trainings, one report
+avil-pipeline --output region --region                       # demos over the table region
 avil-pipeline --output quick --episodes 6 --labeled-frames 300 --epochs 5 --trials 1 \\
     --bowl TG --no-distractor-test                          # a five-minute tour
 """
@@ -18,7 +19,9 @@ from avil_model.errors import TrainingDiverged, TrainingInputError
 from avil_model.evaluation.grid import GridSpec
 from avil_model.evaluation.report import format_interval
 from avil_model.pipeline.pipeline import PipelineConfig, run_pipeline
+from collector.executor import ExecutorError
 from collector.recording import contract
+from collector.sim.table_region import TableRegion
 
 EXIT_BAD_INPUT = 2
 
@@ -97,10 +100,23 @@ def parse_config(argv: Sequence[str] | None = None) -> PipelineConfig:
         help="one pipeline per seed (demos, training, trials) in OUTPUT/seed-N/, then one "
         "report over them (default: %(default)s)",
     )
+    parser.add_argument(
+        "--region",
+        action="store_true",
+        help="demos with the bowl anywhere in the table region around P1-P3 (0.42-0.62 m from "
+        "the robot base, bearings 10-140 degrees) instead of at P1-P3 ± 2 cm",
+    )
+    parser.add_argument(
+        "--ray",
+        metavar="ADDRESS",
+        help="run the evaluation's trials on a Ray cluster: auto or HEAD:PORT",
+    )
     args = parser.parse_args(argv)
     return PipelineConfig(
         output=args.output,
         episodes=args.episodes,
+        region=TableRegion() if args.region else None,
+        ray_address=args.ray,
         labeled_frames=args.labeled_frames,
         train=TrainConfig(
             recordings=Path(),
@@ -124,7 +140,7 @@ def parse_config(argv: Sequence[str] | None = None) -> PipelineConfig:
 def main(argv: Sequence[str] | None = None) -> int:
     try:
         record = run_pipeline(parse_config(argv))
-    except (TrainingInputError, TrainingDiverged, ValueError, OSError) as error:
+    except (TrainingInputError, TrainingDiverged, ExecutorError, ValueError, OSError) as error:
         print(f"avil-pipeline: {error}", file=sys.stderr)
         return EXIT_BAD_INPUT
     for seed_record in record["seeds"]:

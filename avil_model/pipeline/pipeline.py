@@ -2,6 +2,7 @@
 once per seed, then one report over the seeds.
 
     pipeline/seed-N/recordings/   the paper's training set: TG bowl, granular food, P1–P3
+                                  (or the bowl over a table region, `region`)
     pipeline/seed-N/run/          the avil-train run folder (checkpoint, curves, attention maps)
     pipeline/seed-N/eval/         the avil-eval results, report and charts of this training
     pipeline/seed-N/pipeline.md   this seed's report with how long each step took
@@ -34,6 +35,7 @@ from avil_model.training.train import train
 from collector.expert.demos import SUMMARY_FILE, DemosConfig, make_demos
 from collector.recording import contract
 from collector.recording.reader import open_recording
+from collector.sim.table_region import TableRegion
 from labeler.preannotate import preannotate_from_ground_truth, verify_frames
 
 _Result = TypeVar("_Result")
@@ -46,12 +48,14 @@ class PipelineConfig:
     """Sizes of each step; the defaults follow the paper where it says."""
 
     output: Path = Path("pipeline")
-    episodes: int = 30  # expert demos over TG + granular at P1, P2, P3
+    episodes: int = 30  # expert demos over TG + granular at P1, P2, P3 (or over `region`)
+    region: TableRegion | None = None  # demos with the bowl anywhere in this table region
     labeled_frames: int = 1304  # verified masks for stage 1, as many as the paper's
     train: TrainConfig = field(default_factory=lambda: TrainConfig(recordings=Path()))
     grid: GridSpec = field(default_factory=GridSpec)
     rollout: RolloutConfig = field(default_factory=RolloutConfig)
     workers: int = 2  # evaluation worker processes
+    ray_address: str | None = None  # run the evaluation's trials on this Ray cluster
     seeds: tuple[int, ...] = (0,)  # one whole pipeline per seed, in OUTPUT/seed-N/
 
     def __post_init__(self) -> None:
@@ -76,7 +80,9 @@ def _timed(timings: dict[str, float], step: str, run: Callable[[], _Result]) -> 
 def _make_demos(config: PipelineConfig, recordings: Path, seed: int) -> None:
     if (recordings / SUMMARY_FILE).exists():
         return
-    make_demos(DemosConfig(folder=recordings, episodes=config.episodes, seed=seed))
+    make_demos(
+        DemosConfig(folder=recordings, episodes=config.episodes, seed=seed, region=config.region)
+    )
 
 
 def _label(config: PipelineConfig, recordings: Path) -> int:
@@ -123,6 +129,7 @@ def run_seed(config: PipelineConfig, seed: int) -> dict[str, Any]:
         grid=replace(config.grid, base_seed=seed),
         rollout=config.rollout,
         workers=config.workers,
+        ray_address=config.ray_address,
     )
     summary = _timed(timings, "evaluation grid", lambda: evaluate(evaluation, folder.name))
     record = {
