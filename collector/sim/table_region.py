@@ -90,11 +90,13 @@ class TableRegion:
 
 def reachable_grid(step_m: float, margin_m: float = 0.0) -> np.ndarray:
     """(n, 2) points of a square grid `step_m` apart over the reachable table, for sweeps;
-    `margin_m` keeps them that far inside the reach band."""
+    the grid's lines run through the robot base (x = 0 is the centreline), and `margin_m`
+    keeps the points that far inside the reach band."""
     if step_m <= 0:
         raise ValueError(f"grid step must be > 0 m, got {step_m:g}")
     low, high = REACH_RADIUS_RANGE_M
-    coordinates = np.arange(-high, high + 1e-9, step_m)
+    steps = math.floor(high / step_m + 1e-9)
+    coordinates = step_m * np.arange(-steps, steps + 1)
     points = np.array([(x, y) for y in coordinates if y >= 0 for x in coordinates])
     radius_m = np.hypot(points[:, 0], points[:, 1])
     return points[(radius_m >= low + margin_m) & (radius_m <= high - margin_m)]
