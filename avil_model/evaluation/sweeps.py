@@ -44,8 +44,8 @@ class SweepTarget:
 
 
 def _metres(value_m: float, sign: str = "") -> str:
-    """`value_m` to the centimetre, or to the millimetre when it is not a whole centimetre:
-    values at least `MIN_STEP_M` apart get distinct names."""
+    """`value_m` to the centimetre, or to the millimetre when it is not a whole centimetre
+    (grid values `MIN_STEP_M` or more apart keep distinct names)."""
     value_m = 0.0 if abs(value_m) < 1e-9 else value_m
     decimals = 2 if math.isclose(round(value_m, 2), value_m, abs_tol=1e-9) else 3
     return f"{value_m:{sign}.{decimals}f}"
