@@ -336,7 +336,7 @@ def _heat_map(summary: dict[str, Any], method: str, path: Path) -> None:
     axes.set_xlabel("x (m)")
     axes.set_ylabel("y (m), away from the robot")
     axes.set_title(f"{method}: success over the table")
-    axes.legend(loc="lower left", fontsize=8)
+    axes.legend(loc="upper center", bbox_to_anchor=(0.5, -0.14), ncol=3, fontsize=8)
     figure.tight_layout()
     figure.savefig(path, dpi=110)
     plt.close(figure)
