@@ -4,12 +4,16 @@ avil-eval runs/tg/checkpoint --output eval/tg             # the paper's grid, 5 
 avil-eval --output eval/baseline                          # the baseline alone
 avil-eval runs/tg/checkpoint --output eval/quick --trials 1 --bowl TG --food granular
 avil-eval --combine eval/seed-0 eval/seed-1 eval/seed-2 --output eval/seeds   # one report
+avil-eval runs/tg/checkpoint --output eval/map --sweep positions --trials 2   # over the table
+avil-eval runs/tg/checkpoint --output eval/sizes --sweep bowl-size --bowl PM
+avil-eval runs/lab/checkpoint --output eval/lab --conditions lab.toml --bowl soup_bowl
 avil-eval runs/tg/checkpoint --output eval/tg --ray auto  # on the Ray cluster of this head
 """
 
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import sys
 from collections.abc import Sequence
 from pathlib import Path
@@ -20,9 +24,18 @@ from avil_model.evaluation.report import format_interval, write_report
 from avil_model.evaluation.rollout import RolloutConfig
 from avil_model.evaluation.runner import EvaluationConfig, run_evaluation
 from avil_model.evaluation.runs import load_runs, load_trained_conditions, tag_run, union_conditions
+from avil_model.evaluation.sweep_report import SWEEP_MD, write_sweep_report
+from avil_model.evaluation.sweeps import (
+    DEFAULT_DIAMETERS_M,
+    DEFAULT_STEP_M,
+    SWEEPS,
+    SweepTarget,
+    sweep_grid,
+)
 from avil_model.training.trained_conditions import positions_near_training, trained_conditions
 from collector.executor import ExecutorError
 from collector.recording import contract
+from collector.sim.condition_file import conditions_from_file
 
 EXIT_BAD_INPUT = 2
 _DETECTOR_NOTE = (
@@ -31,7 +44,11 @@ _DETECTOR_NOTE = (
 
 
 def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(prog="avil-eval", description=__doc__.split("\n")[0])
+    parser = argparse.ArgumentParser(
+        prog="avil-eval",
+        description=__doc__.split("\n")[0],
+        formatter_class=argparse.ArgumentDefaultsHelpFormatter,
+    )
     parser.add_argument("checkpoint", type=Path, nargs="?", help="an avil-train checkpoint folder")
     parser.add_argument(
         "--combine",
@@ -46,15 +63,54 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument(
         "--ray", metavar="ADDRESS", help="run the trials on a Ray cluster: auto or HEAD:PORT"
     )
-    parser.add_argument("--method", action="append", choices=METHODS, help="default: both")
+    parser.add_argument(
+        "--method",
+        action="append",
+        choices=METHODS,
+        help="only this method (repeatable); default: both with a checkpoint, the baseline without",
+    )
     for name in contract.CONDITION_KEYS:
-        parser.add_argument(f"--{name}", action="append", default=[], help=f"only this {name}")
-    parser.add_argument("--no-distractor-test", action="store_true")
+        parser.add_argument(
+            f"--{name}",
+            action="append",
+            default=[],
+            help=f"only this {name} (repeatable); default: every {name} of the condition set",
+        )
+    parser.add_argument(
+        "--no-distractor-test",
+        action="store_true",
+        help="skip the distractor test (TG at P1, each food, without and with distractors)",
+    )
+    parser.add_argument(
+        "--conditions",
+        type=Path,
+        metavar="TOML",
+        help="a file of your own bowls, foods, positions and distractor sets, added to the paper's",
+    )
+    parser.add_argument(
+        "--sweep",
+        help=f"one of {', '.join(SWEEPS)}: one bowl and food moved over the table or scaled in "
+        "size, instead of the grid",
+    )
+    parser.add_argument(
+        "--sweep-step-m", type=float, default=DEFAULT_STEP_M, help="positions sweep: grid step"
+    )
+    parser.add_argument(
+        "--sweep-diameters-m",
+        default=DEFAULT_DIAMETERS_M,
+        metavar="LOW:HIGH:STEP",
+        help="bowl-size sweep: top diameters, both ends included",
+    )
     parser.add_argument(
         "--free-bowl", action="store_true", help="a free bowl the spoon can push, not a fixed one"
     )
     parser.add_argument("--seed", type=int, default=0, help="base seed of the trial scenes")
-    parser.add_argument("--timeout-s", type=float, default=RolloutConfig.timeout_s)
+    parser.add_argument(
+        "--timeout-s",
+        type=float,
+        default=RolloutConfig.timeout_s,
+        help="a trial not lifted and held by then scores 0 (simulated seconds)",
+    )
     parser.add_argument(
         "--save-rollouts",
         type=int,
@@ -66,11 +122,11 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def config_from_args(args: argparse.Namespace) -> EvaluationConfig:
+    """The evaluation the arguments name: the grid, or the sweep of `--sweep`."""
     methods = tuple(args.method or (METHODS if args.checkpoint else ("baseline",)))
-    return EvaluationConfig(
-        output=args.output,
-        checkpoint=args.checkpoint,
-        grid=GridSpec(
+    conditions = conditions_from_file(args.conditions)
+    if args.sweep is None:
+        grid = GridSpec(
             methods=methods,
             bowls=tuple(args.bowl),
             foods=tuple(args.food),
@@ -79,12 +135,33 @@ def config_from_args(args: argparse.Namespace) -> EvaluationConfig:
             distractor_test=not args.no_distractor_test,
             base_seed=args.seed,
             bowl_fixed=not args.free_bowl,
-        ),
+            conditions=conditions,
+        )
+    else:
+        grid = _sweep_grid(args, SweepTarget(methods=methods, conditions=conditions))
+        grid = dataclasses.replace(grid, bowl_fixed=not args.free_bowl)
+    return EvaluationConfig(
+        output=args.output,
+        checkpoint=args.checkpoint,
+        grid=grid,
         rollout=RolloutConfig(timeout_s=args.timeout_s),
         workers=args.workers,
         ray_address=args.ray,
         rollout_strips=args.save_rollouts,
     )
+
+
+def _sweep_grid(args: argparse.Namespace, target: SweepTarget) -> GridSpec:
+    """The sweep's grid; one --bowl, --food (and --position for bowl-size) pick what it runs."""
+    picked = {}
+    for name in contract.CONDITION_KEYS:
+        values = getattr(args, name)
+        if len(values) > 1 or (values and (args.sweep, name) == ("positions", "position")):
+            raise ValueError(f"--sweep {args.sweep} takes at most one --{name}, got {values}")
+        if values:
+            picked[name] = values[0]
+    target = dataclasses.replace(target, **picked, trials=args.trials, base_seed=args.seed)
+    return sweep_grid(args.sweep, target, args.sweep_step_m, args.sweep_diameters_m)
 
 
 def evaluate(config: EvaluationConfig, run: str | None = None) -> dict:
@@ -99,6 +176,13 @@ def evaluate(config: EvaluationConfig, run: str | None = None) -> dict:
         trained[position] = sorted({*trained[position], *near})
     rows = tag_run(run_evaluation(config), run or config.output.name)
     return write_report(rows, trained, config.output, [_DETECTOR_NOTE])
+
+
+def evaluate_sweep(config: EvaluationConfig, sweep: str) -> dict:
+    """Run (or resume) a sweep's grid and write the sweep report beside the results."""
+    trained = trained_conditions(config.checkpoint) if config.checkpoint else {}
+    rows = run_evaluation(config)
+    return write_sweep_report(sweep, rows, config.grid.conditions, trained, config.output)
 
 
 def combine(runs: dict[str, Path], output: Path) -> dict:
@@ -126,11 +210,20 @@ def main(argv: Sequence[str] | None = None) -> int:
         args = build_parser().parse_args(argv)
         if args.combine:
             summary = combine(_combined_runs(args), args.output)
+        elif args.sweep is not None:
+            summary = evaluate_sweep(config_from_args(args), args.sweep)
         else:
             summary = evaluate(config_from_args(args))
     except (TrainingInputError, ExecutorError, ValueError, OSError) as error:
         print(f"avil-eval: {error}", file=sys.stderr)
         return EXIT_BAD_INPUT
+    if args.sweep is not None:
+        print(args.output / SWEEP_MD)
+        for region, figures in summary.get("goal", {}).items():
+            for method, figure in figures.items():
+                mean = figure["mean"]
+                print(f"{method} {region}: mean success {'-' if mean is None else f'{mean:.2f}'}")
+        return 0
     print(args.output / "report.md")
     for method, interval in summary["overall"]["means"].items():
         print(f"{method}: mean success {format_interval(interval)}")
