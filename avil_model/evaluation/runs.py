@@ -14,6 +14,7 @@ from pathlib import Path
 from typing import Any
 
 from avil_model.evaluation.runner import RESULTS_FILE, completed_results
+from collector.recording import contract
 
 RUN_FIELD = "run"
 REPORT_FILE = "report.json"
@@ -34,7 +35,7 @@ def load_run(folder: Path) -> list[dict[str, Any]]:
     return rows
 
 
-def load_trained_conditions(folder: Path) -> dict[str, list[str]]:
+def load_trained_conditions(folder: Path) -> dict[str, list[Any]]:
     """The training conditions recorded in the folder's report.json; none without one."""
     path = folder / REPORT_FILE
     if not path.is_file():
@@ -42,12 +43,16 @@ def load_trained_conditions(folder: Path) -> dict[str, list[str]]:
     return json.loads(path.read_text()).get("trained_conditions", {})
 
 
-def union_conditions(conditions: list[dict[str, list[str]]]) -> dict[str, list[str]]:
-    """Per condition key, every name some run trained on: zero-shot means no run saw it."""
-    merged: dict[str, list[str]] = {}
+def union_conditions(conditions: list[dict[str, list[Any]]]) -> dict[str, list[Any]]:
+    """Per condition key, every name some run trained on (zero-shot means no run saw it),
+    and every run's training bowl placements."""
+    merged: dict[str, list[Any]] = {}
     for trained in conditions:
-        for key, names in trained.items():
-            merged[key] = list(dict.fromkeys([*merged.get(key, []), *names]))
+        for key, values in trained.items():
+            if key == contract.SCENE_KEY_PLACED_BOWL_XY:
+                merged[key] = [*merged.get(key, []), *values]
+            else:
+                merged[key] = list(dict.fromkeys([*merged.get(key, []), *values]))
     return merged
 
 
