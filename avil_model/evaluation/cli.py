@@ -35,7 +35,7 @@ from avil_model.evaluation.sweeps import (
 from avil_model.training.trained_conditions import positions_near_training, trained_conditions
 from collector.executor import ExecutorError
 from collector.recording import contract
-from collector.sim.condition_file import conditions_from_file
+from collector.sim.condition_file import add_conditions_argument, conditions_from_file
 
 EXIT_BAD_INPUT = 2
 _DETECTOR_NOTE = (
@@ -81,12 +81,7 @@ def build_parser() -> argparse.ArgumentParser:
         action="store_true",
         help="skip the distractor test (TG at P1, each food, without and with distractors)",
     )
-    parser.add_argument(
-        "--conditions",
-        type=Path,
-        metavar="TOML",
-        help="a file of your own bowls, foods, positions and distractor sets, added to the paper's",
-    )
+    add_conditions_argument(parser)
     parser.add_argument(
         "--sweep",
         help=f"one of {', '.join(SWEEPS)}: one bowl and food moved over the table or scaled in "

@@ -29,7 +29,7 @@ from collector.expert.scripted_expert import ExpertConfig
 from collector.recording import contract
 from collector.recording.stop_signals import handle_stop_signals
 from collector.recording.types import RecordingError
-from collector.sim.condition_file import conditions_from_file
+from collector.sim.condition_file import add_conditions_argument, conditions_from_file
 from collector.sim.table_region import TableRegion
 
 PROGRAM = "avil-demos"
@@ -128,12 +128,7 @@ def _parser() -> argparse.ArgumentParser:
         metavar="POSITION",
         help="named bowl positions (ignored with --region)",
     )
-    parser.add_argument(
-        "--conditions",
-        type=Path,
-        metavar="TOML",
-        help="a file of your own bowls, foods, positions and distractor sets, added to the paper's",
-    )
+    add_conditions_argument(parser)
     parser.add_argument(
         "--region",
         action="store_true",

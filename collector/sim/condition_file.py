@@ -26,6 +26,7 @@ Every mistake is a one-line `ValueError` naming the file and the field.
 
 from __future__ import annotations
 
+import argparse
 import dataclasses
 import math
 import re
@@ -75,6 +76,16 @@ def load_conditions(path: Path, base: ConditionSet = PAPER_CONDITIONS) -> Condit
 def conditions_from_file(path: Path | None) -> ConditionSet:
     """The paper's conditions, with the file's added when a path is given (for CLIs)."""
     return PAPER_CONDITIONS if path is None else load_conditions(path)
+
+
+def add_conditions_argument(parser: argparse.ArgumentParser) -> None:
+    """`--conditions TOML` on a command line; read it with `conditions_from_file`."""
+    parser.add_argument(
+        "--conditions",
+        type=Path,
+        metavar="TOML",
+        help="a file of your own bowls, foods, positions and distractor sets, added to the paper's",
+    )
 
 
 def parse_conditions(document: Mapping[str, Any], source: str) -> ConditionSet:

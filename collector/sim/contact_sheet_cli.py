@@ -14,7 +14,7 @@ import argparse
 import sys
 from pathlib import Path
 
-from collector.sim.condition_file import conditions_from_file
+from collector.sim.condition_file import add_conditions_argument, conditions_from_file
 from collector.sim.contact_sheet import ContactSheetConfig, make_contact_sheet
 from collector.sim.feeding_sim import SETTLE_S
 from collector.sim.scene_config import CameraConfig
@@ -34,12 +34,7 @@ def _parser() -> argparse.ArgumentParser:
     parser.add_argument("--height-px", type=int, default=CameraConfig.height_px)
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--settle-s", type=float, default=SETTLE_S)
-    parser.add_argument(
-        "--conditions",
-        type=Path,
-        metavar="TOML",
-        help="a file of your own bowls, foods, positions and distractor sets, added to the paper's",
-    )
+    add_conditions_argument(parser)
     for pick in _PICKS:
         kind = pick.replace("_", " ")
         parser.add_argument(

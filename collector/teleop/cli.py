@@ -27,7 +27,7 @@ from pathlib import Path
 
 from collector.recording import contract
 from collector.recording.types import RecordingError
-from collector.sim.condition_file import conditions_from_file
+from collector.sim.condition_file import add_conditions_argument, conditions_from_file
 from collector.sim.scene_config import SceneConfig
 from collector.teleop.access import MIN_TOKEN_CHARS, is_loopback
 from collector.teleop.server import LOOPBACK_HOST, TeleopServer, TeleopServerConfig
@@ -132,12 +132,7 @@ def _parser() -> argparse.ArgumentParser:
         help="a name remote browsers use for this machine (repeatable)",
     )
     parser.add_argument("--operator", default="operator", help="your name, in each recording")
-    parser.add_argument(
-        "--conditions",
-        type=Path,
-        metavar="TOML",
-        help="a file of your own bowls, foods, positions and distractor sets, added to the paper's",
-    )
+    add_conditions_argument(parser)
     for option, default in (
         ("bowl", defaults.bowl),
         ("food", defaults.food),

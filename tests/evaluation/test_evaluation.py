@@ -21,6 +21,7 @@ from collector.sim.feeding_sim import FeedingSim
 from collector.sim.scene import build_scene
 from collector.sim.scene_config import SceneConfig
 from collector.sim.station import SimStation
+from tests.evaluation_helpers import TINY_BASELINE_GRID
 
 
 def baseline_trial(scene_config: SceneConfig) -> TrialResult:
@@ -53,14 +54,7 @@ def test_grid_is_the_papers_and_seeds_pair_the_methods() -> None:
 def test_interrupted_evaluation_resumes_without_redoing_trials(
     tmp_path: Path, monkeypatch: pytest.MonkeyPatch
 ) -> None:
-    grid = GridSpec(
-        methods=("baseline",),
-        bowls=("TG",),
-        foods=("granular",),
-        positions=("P1",),
-        trials=2,
-        distractor_test=False,
-    )
+    grid = TINY_BASELINE_GRID
     config = EvaluationConfig(output=tmp_path, grid=grid, workers=1, rollout_strips=1)
     rows = run_evaluation(config)
     assert [row["trial_index"] for row in rows] == [0, 1]

@@ -14,18 +14,10 @@ import pytest
 
 import avil_model.evaluation.runner as runner
 from avil_model.evaluation.cli import main
-from avil_model.evaluation.grid import GridSpec
 from avil_model.evaluation.runner import RESULTS_FILE, EvaluationConfig, run_evaluation
+from tests.evaluation_helpers import TINY_BASELINE_GRID
 from tests.ray_helpers import free_port, ray_head
 
-GRID = GridSpec(
-    methods=("baseline",),
-    bowls=("TG",),
-    foods=("granular",),
-    positions=("P1",),
-    trials=2,
-    distractor_test=False,
-)
 GRID_ARGUMENTS = [
     *("--trials", "2", "--bowl", "TG", "--food", "granular", "--position", "P1"),
     "--no-distractor-test",
@@ -44,7 +36,9 @@ def local_rows(tmp_path_factory: pytest.TempPathFactory) -> list[dict]:
     """The grid on the local pool; the simulation is deterministic per seed, so any backend
     must give these rows."""
     output = tmp_path_factory.mktemp("local")
-    return run_evaluation(EvaluationConfig(output=output, grid=GRID, workers=2, rollout_strips=1))
+    return run_evaluation(
+        EvaluationConfig(output=output, grid=TINY_BASELINE_GRID, workers=2, rollout_strips=1)
+    )
 
 
 def result_lines(output: Path) -> list[dict]:
@@ -70,7 +64,7 @@ def test_ray_rows_and_strips_equal_the_local_pools(
 def test_interrupted_ray_run_resumes_with_every_trial_once(
     tmp_path: Path, ray_address: str, local_rows: list[dict], monkeypatch: pytest.MonkeyPatch
 ) -> None:
-    config = EvaluationConfig(output=tmp_path, grid=GRID, ray_address=ray_address)
+    config = EvaluationConfig(output=tmp_path, grid=TINY_BASELINE_GRID, ray_address=ray_address)
 
     class StopAfterFirstRow(runner.tqdm):  # Ctrl-C right after the first row is stored
         def update(self, n: int = 1) -> None:

@@ -38,6 +38,7 @@ from collector.recording import contract
 from collector.sim.conditions import PAPER_CONDITIONS
 from collector.sim.scene import build_scene
 from collector.sim.table_region import TableRegion, check_reachable
+from tests.conditions_helpers import EXAMPLE_CONDITIONS_FILE
 
 BASELINE = SweepTarget(methods=("baseline",))
 
@@ -214,38 +215,24 @@ def test_a_bowl_size_report_marks_the_training_bowls(tmp_path: Path) -> None:
     assert cv2.imread(str(tmp_path / BOWL_SIZE_PNG)).shape[0] > 300
 
 
-LAB_FILE = """
-[bowls.soup]
-top_diameter_m = 0.16
-floor_diameter_m = 0.10
-depth_m = 0.05
-wall_m = 0.003
-rgba = [0.9, 0.3, 0.2]
-
-[positions]
-near_left = [-0.20, 0.45]
-"""
-
-
 def parse_config(argv: list[str]) -> tuple[EvaluationConfig, str | None]:
     args = build_parser().parse_args(argv)
     return config_from_args(args), args.sweep
 
 
 def test_a_conditions_file_names_a_labs_bowl_and_position(tmp_path: Path) -> None:
-    lab = tmp_path / "lab.toml"
-    lab.write_text(LAB_FILE)
-    output = ["--output", str(tmp_path / "out"), "--conditions", str(lab)]
-    config, sweep = parse_config([*output, "--bowl", "soup", "--position", "near_left"])
+    output = ["--output", str(tmp_path / "out"), "--conditions", str(EXAMPLE_CONDITIONS_FILE)]
+    config, sweep = parse_config([*output, "--bowl", "soup_bowl", "--position", "near_left"])
     assert sweep is None
     trials = build_grid(config.grid)
-    assert {(t.bowl, t.position) for t in trials} == {("soup", "near_left")}
+    assert {(t.bowl, t.position) for t in trials} == {("soup_bowl", "near_left")}
     scene = build_scene(trials[0].scene_config())
     assert scene.bowl.top_radius_m == 0.08
     every, _ = parse_config([*output, "--no-distractor-test"])
-    assert {t.bowl for t in build_grid(every.grid)} == {"TG", "PS", "PM", "PL", "soup"}
-    assert {t.position for t in build_grid(every.grid)} == {"P1", "P2", "P3", "near_left"}
-    sizes, sweep = parse_config([*output, "--sweep", "bowl-size", "--bowl", "soup"])
+    assert {t.bowl for t in build_grid(every.grid)} == {"TG", "PS", "PM", "PL", "soup_bowl"}
+    positions = {t.position for t in build_grid(every.grid)}
+    assert positions == {"P1", "P2", "P3", "near_left", "far_right"}
+    sizes, sweep = parse_config([*output, "--sweep", "bowl-size", "--bowl", "soup_bowl"])
     assert sweep == "bowl-size"
     assert sizes.grid.conditions.bowl("D0.12").floor_radius_m == pytest.approx(0.06 * 0.10 / 0.16)
 
