@@ -234,7 +234,8 @@ def write_markdown(summary: dict[str, Any], path: Path, notes: list[str]) -> Non
         spreads = ", ".join(f"{m} {_format_spread(overall['spread'][m])}" for m in methods)
         lines.append(f"Per-run means: {spreads}.")
     trials = _trial_counts(overall, methods)
-    lines += [f"{overall['runs']} runs, {trials} trials ({' / '.join(methods)}).", ""]
+    runs = f"{overall['runs']} run" + ("s" if overall["runs"] != 1 else "")
+    lines += [f"{runs}, {trials} trials ({' / '.join(methods)}).", ""]
     for key in _GROUP_KEYS:
         header = ["", *methods, "AVIL − baseline", "AVIL / baseline", "paper's ratio"]
         header += [f"{m} per run" for m in methods] if several else []
