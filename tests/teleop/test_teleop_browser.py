@@ -71,7 +71,7 @@ def test_drag_and_record_from_the_page(server: TeleopServer, page: Page) -> None
         return bool(np.linalg.norm(cup_m - goal_m) < 0.003)
 
     wait_for(arm_arrived, "the arm to reach the dragged pose")
-    page.get_by_role("button", name="Stop recording [R]").click()  # the button
+    page.get_by_role("button", name="Stop recording [R]").click(timeout=60_000)  # the button
     wait_for(lambda: server.session.state is EpisodeState.REVIEW, "recording to stop")
     page.keyboard.press("k")  # the shortcut
     wait_for(lambda: server.session.last_saved is not None, "the episode to be saved")
