@@ -64,6 +64,7 @@ class SceneConfig:
     conditions: ConditionSet = dataclasses.field(default_factory=lambda: PAPER_CONDITIONS)
 
     def __post_init__(self) -> None:
+        # Looks every name up, so an unknown one fails here with the valid names listed.
         self.conditions.only(self.bowl, self.food, self.position, self.distractor_set)
         if self.jitter_m < 0:
             raise ValueError(f"jitter_m must be >= 0, got {self.jitter_m}")
