@@ -43,6 +43,23 @@ _DETECTOR_NOTE = (
 )
 
 
+def add_grid_selection_arguments(parser: argparse.ArgumentParser) -> None:
+    """`--bowl`, `--food`, `--position` (each repeatable) and `--no-distractor-test`: which
+    part of the grid runs; `avil-eval` and `avil-pipeline` share them."""
+    for name in contract.CONDITION_KEYS:
+        parser.add_argument(
+            f"--{name}",
+            action="append",
+            default=[],
+            help=f"only this {name} (repeatable); default: every {name} of the condition set",
+        )
+    parser.add_argument(
+        "--no-distractor-test",
+        action="store_true",
+        help="skip the distractor test (TG at P1, each food, without and with distractors)",
+    )
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="avil-eval",
@@ -69,18 +86,7 @@ def build_parser() -> argparse.ArgumentParser:
         choices=METHODS,
         help="only this method (repeatable); default: both with a checkpoint, the baseline without",
     )
-    for name in contract.CONDITION_KEYS:
-        parser.add_argument(
-            f"--{name}",
-            action="append",
-            default=[],
-            help=f"only this {name} (repeatable); default: every {name} of the condition set",
-        )
-    parser.add_argument(
-        "--no-distractor-test",
-        action="store_true",
-        help="skip the distractor test (TG at P1, each food, without and with distractors)",
-    )
+    add_grid_selection_arguments(parser)
     add_conditions_argument(parser)
     parser.add_argument(
         "--sweep",

@@ -16,11 +16,11 @@ from pathlib import Path
 
 from avil_model.config import TrainConfig
 from avil_model.errors import TrainingDiverged, TrainingInputError
+from avil_model.evaluation.cli import add_grid_selection_arguments
 from avil_model.evaluation.grid import GridSpec
 from avil_model.evaluation.report import format_interval
 from avil_model.pipeline.pipeline import PipelineConfig, run_pipeline
 from collector.executor import ExecutorError
-from collector.recording import contract
 from collector.sim.table_region import TableRegion
 
 EXIT_BAD_INPUT = 2
@@ -63,18 +63,7 @@ def parse_config(argv: Sequence[str] | None = None) -> PipelineConfig:
         default=GridSpec.trials,
         help="evaluation trials per condition (default: %(default)s)",
     )
-    for name in contract.CONDITION_KEYS:
-        parser.add_argument(
-            f"--{name}",
-            action="append",
-            default=[],
-            help=f"evaluate on this {name} only (repeatable; default: every {name})",
-        )
-    parser.add_argument(
-        "--no-distractor-test",
-        action="store_true",
-        help="skip the distractor test (TG at P1, each food, without and with distractors)",
-    )
+    add_grid_selection_arguments(parser)
     parser.add_argument(
         "--workers",
         type=int,
