@@ -3,6 +3,7 @@
 avil-pipeline --output pipeline                              # the paper's setup, seed 0
 avil-pipeline --output pipeline --seeds 0 1 2                # three trainings, one report
 avil-pipeline --output region --region                       # demos over the table region
+avil-pipeline --output lattice --region --region-layout lattice --episodes 48
 avil-pipeline --output quick --episodes 6 --labeled-frames 300 --epochs 5 --trials 1 \\
     --bowl TG --no-distractor-test                          # a five-minute tour
 """
@@ -21,6 +22,7 @@ from avil_model.evaluation.grid import GridSpec
 from avil_model.evaluation.report import format_interval
 from avil_model.pipeline.pipeline import PipelineConfig, run_pipeline
 from collector.executor import ExecutorError
+from collector.expert.demos import REGION_LAYOUTS
 from collector.sim.table_region import TableRegion
 
 EXIT_BAD_INPUT = 2
@@ -96,6 +98,20 @@ def parse_config(argv: Sequence[str] | None = None) -> PipelineConfig:
         "the robot base, bearings 10-140 degrees) instead of at P1-P3 ± 2 cm",
     )
     parser.add_argument(
+        "--region-layout",
+        choices=REGION_LAYOUTS,
+        default=defaults.region_layout,
+        help="with --region: bowls uniform over the region's area, or on a lattice's points "
+        "in a seeded order, each jittered (default: %(default)s)",
+    )
+    parser.add_argument(
+        "--lattice-spacing-m",
+        type=float,
+        default=defaults.lattice_spacing_m,
+        help="with --region-layout lattice: distance between lattice points, m "
+        "(default: %(default)s)",
+    )
+    parser.add_argument(
         "--ray",
         metavar="ADDRESS",
         help="run the evaluation's trials on a Ray cluster: auto or HEAD:PORT",
@@ -105,6 +121,8 @@ def parse_config(argv: Sequence[str] | None = None) -> PipelineConfig:
         output=args.output,
         episodes=args.episodes,
         region=TableRegion() if args.region else None,
+        region_layout=args.region_layout,
+        lattice_spacing_m=args.lattice_spacing_m,
         ray_address=args.ray,
         labeled_frames=args.labeled_frames,
         train=TrainConfig(

@@ -50,6 +50,8 @@ class PipelineConfig:
     output: Path = Path("pipeline")
     episodes: int = 30  # expert demos over TG + granular at P1, P2, P3 (or over `region`)
     region: TableRegion | None = None  # demos with the bowl anywhere in this table region
+    region_layout: str = DemosConfig.region_layout  # how the region's bowls are placed
+    lattice_spacing_m: float = DemosConfig.lattice_spacing_m  # with region_layout "lattice"
     labeled_frames: int = 1304  # verified masks for stage 1, as many as the paper's
     train: TrainConfig = field(default_factory=lambda: TrainConfig(recordings=Path()))
     grid: GridSpec = field(default_factory=GridSpec)
@@ -59,6 +61,8 @@ class PipelineConfig:
     seeds: tuple[int, ...] = (0,)  # one whole pipeline per seed, in OUTPUT/seed-N/
 
     def __post_init__(self) -> None:
+        if self.region is None and self.region_layout != DemosConfig.region_layout:
+            raise ValueError(f"region layout {self.region_layout!r} needs a region (--region)")
         if not self.seeds:
             raise ValueError("no seed to run; give at least one with --seeds")
         repeated = [seed for seed in dict.fromkeys(self.seeds) if self.seeds.count(seed) > 1]
@@ -81,7 +85,14 @@ def _make_demos(config: PipelineConfig, recordings: Path, seed: int) -> None:
     if (recordings / SUMMARY_FILE).exists():
         return
     make_demos(
-        DemosConfig(folder=recordings, episodes=config.episodes, seed=seed, region=config.region)
+        DemosConfig(
+            folder=recordings,
+            episodes=config.episodes,
+            seed=seed,
+            region=config.region,
+            region_layout=config.region_layout,
+            lattice_spacing_m=config.lattice_spacing_m,
+        )
     )
 
 

@@ -89,11 +89,17 @@ def test_the_cli_evaluates_a_part_of_the_grid_and_refuses_an_unknown_name(
     assert config.train.stage1_epochs == config.train.stage2_epochs == 200
     assert config.seeds == (0,)
     assert cli.parse_config(["--seeds", "0", "1", "2"]).seeds == (0, 1, 2)
+    lattice = cli.parse_config(
+        ["--region", "--region-layout", "lattice", "--lattice-spacing-m", "0.1"]
+    )
+    assert lattice.region is not None and lattice.region_layout == "lattice"
+    assert lattice.lattice_spacing_m == 0.1
 
     for argv, message in (
         (["--bowl", "XX"], "XX"),
         (["--seeds"], "no seed to run"),
         (["--seeds", "1", "2", "1"], "seed 1 given twice"),
+        (["--region-layout", "lattice"], "needs a region (--region)"),
     ):
         assert cli.main(["--output", str(tmp_path / "run"), *argv]) == cli.EXIT_BAD_INPUT
         error = capsys.readouterr().err.strip()
