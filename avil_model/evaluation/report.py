@@ -77,8 +77,9 @@ def _spread(samples_by_run: list[list[float]]) -> dict | None:
     return None if spread is None else asdict(spread)
 
 
-def _entry(rows: list[Row], methods: list[str], bootstrap: BootstrapConfig) -> dict[str, Any]:
-    """Means with intervals, the paired AVIL − baseline difference, the spread between runs."""
+def group_entry(rows: list[Row], methods: list[str], bootstrap: BootstrapConfig) -> dict[str, Any]:
+    """Means with intervals, the paired AVIL − baseline difference, the spread between runs,
+    over `rows` of one group (rows tagged with their run)."""
     of_method = {method: [row for row in rows if row["method"] == method] for method in methods}
     difference = None
     if "avil" in of_method and "baseline" in of_method:
@@ -153,7 +154,7 @@ def summarize(
     for key in _GROUP_KEYS:
         entries = []
         for name in dict.fromkeys(row[key] for row in clear):
-            entry = _entry([row for row in clear if row[key] == name], methods, bootstrap)
+            entry = group_entry([row for row in clear if row[key] == name], methods, bootstrap)
             entries.append(
                 {
                     "name": name,
@@ -170,7 +171,7 @@ def summarize(
         "trials": len(rows),
         "bootstrap": asdict(bootstrap),
         "grid_note": grid_note,
-        "overall": _entry(clear, methods, bootstrap),
+        "overall": group_entry(clear, methods, bootstrap),
         "groups": groups,
         "distractors": _distractor_entries(rows, methods, bootstrap),
         "trained_conditions": trained,

@@ -238,7 +238,7 @@ def _format(value: float | None) -> str:
     return "–" if value is None else f"{value:.2f}"
 
 
-def _table(header: list[str], body: list[list[str]]) -> list[str]:
+def markdown_table(header: list[str], body: list[list[str]]) -> list[str]:
     lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
     return lines + ["| " + " | ".join(cells) + " |" for cells in body] + [""]
 
@@ -267,13 +267,15 @@ def _positions_markdown(summary: dict[str, Any]) -> list[str]:
             ]
             for method in methods
         ]
-        lines += _table(["method", "inside the training region", "band 0–5 cm outside"], body)
+        lines += markdown_table(
+            ["method", "inside the training region", "band 0–5 cm outside"], body
+        )
         body = [
             [label, *(_format(means[m]) for m in methods)]
             for label, means in summary["success_by_distance"].items()
         ]
         lines += ["## Success against distance to the nearest training placement", ""]
-        lines += _table(["distance", *methods], body)
+        lines += markdown_table(["distance", *methods], body)
     lines += ["## Per point", ""]
     header = ["point", "x (m)", "y (m)", "nearest training (cm)", "region", *methods]
     body = [
@@ -287,7 +289,7 @@ def _positions_markdown(summary: dict[str, Any]) -> list[str]:
         ]
         for point in sorted(summary["points"], key=lambda p: p.get("nearest_training_m", 0.0))
     ]
-    return lines + _table(header, body)
+    return lines + markdown_table(header, body)
 
 
 def _bowl_size_markdown(summary: dict[str, Any]) -> list[str]:
@@ -302,10 +304,10 @@ def _bowl_size_markdown(summary: dict[str, Any]) -> list[str]:
         + [_format(size["means"][m]) for m in methods]
         for size in summary["sizes"]
     ]
-    return lines + _table(["bowl", "top diameter (cm)", *methods], body)
+    return lines + markdown_table(["bowl", "top diameter (cm)", *methods], body)
 
 
-def _heat_map(summary: dict[str, Any], method: str, path: Path) -> None:
+def plot_heat_map(summary: dict[str, Any], method: str, path: Path) -> None:
     """The table seen from above: a square per point coloured by the method's success."""
     points = summary["points"]
     xy = np.array([point["xy_m"] for point in points])
@@ -342,19 +344,28 @@ def _heat_map(summary: dict[str, Any], method: str, path: Path) -> None:
     plt.close(figure)
 
 
-def _line_chart(
+def plot_line_chart(
     path: Path,
     title: str,
     xlabel: str,
     x_values: list[Any],
     series: Mapping[str, list[float | None]],
     marks: Mapping[str, float] | None = None,
+    intervals: Mapping[str, list[tuple[float, float] | None]] | None = None,
 ) -> None:
-    """Success per x value, a line per method; `marks` draws labelled dashed verticals."""
+    """Success per x value, a line per method; `marks` draws labelled dashed verticals,
+    `intervals` (low, high) per method and x value draws error bars."""
     figure, axes = plt.subplots(figsize=(6, 3.6))
     for method, values in series.items():
-        y = [np.nan if v is None else v for v in values]
-        axes.plot(x_values, y, marker="o", label=method)
+        y = np.array([np.nan if v is None else v for v in values], dtype=float)
+        bounds = (intervals or {}).get(method)
+        if bounds is None:
+            axes.plot(x_values, y, marker="o", label=method)
+            continue
+        low = np.array([np.nan if b is None else b[0] for b in bounds], dtype=float)
+        high = np.array([np.nan if b is None else b[1] for b in bounds], dtype=float)
+        error = np.nan_to_num(np.vstack([y - low, high - y]))
+        axes.errorbar(x_values, y, yerr=error, marker="o", capsize=3, label=method)
     for label, x in (marks or {}).items():
         axes.axvline(x, color="0.5", linestyle="--")
         axes.text(x, 1.02, label, ha="center", fontsize=8, color="0.3")
@@ -383,10 +394,10 @@ def write_sweep_report(
         placed = list(trained.get(contract.SCENE_KEY_PLACED_BOWL_XY, []))
         summary = summarize_positions(rows, conditions, placed)
         for method in summary["methods"]:
-            _heat_map(summary, method, output / heat_map_png(method))
+            plot_heat_map(summary, method, output / heat_map_png(method))
         if "success_by_distance" in summary:
             by_distance = summary["success_by_distance"]
-            _line_chart(
+            plot_line_chart(
                 output / DISTANCE_CURVE_PNG,
                 "Success against distance to the nearest training bowl",
                 "distance to the nearest training placement",
@@ -397,7 +408,7 @@ def write_sweep_report(
     else:
         summary = summarize_bowl_sizes(rows, conditions, list(trained.get("bowl", [])))
         sizes = summary["sizes"]
-        _line_chart(
+        plot_line_chart(
             output / BOWL_SIZE_PNG,
             "Success against bowl size",
             "top diameter (cm)",
