@@ -13,6 +13,7 @@ import sys
 from collections.abc import Sequence
 from pathlib import Path
 
+from collector.lerobot.cli import add_export_parser
 from collector.recording import contract
 from collector.recording.catalog import RecordingListing, delete_recording, list_recordings
 from collector.recording.frame_ranges import format_ranges
@@ -60,6 +61,8 @@ def _parser() -> argparse.ArgumentParser:
     delete.add_argument("file", type=Path)
     delete.add_argument("--yes", action="store_true", help="do not ask for confirmation")
     delete.set_defaults(command=_delete)
+
+    add_export_parser(commands)
     return parser
 
 
