@@ -143,17 +143,14 @@ def _write_dataset(
     columns: list[dict[str, np.ndarray]] = []
     images = ImageHistogram()
     total = sum(episode.frame_count for episode in episodes)
+    first_index = 0  # the dataset index of the episode's first frame
     with tqdm(total=total, desc="export-lerobot", unit="frame", disable=not progress) as bar:
         try:
             for episode_index, episode in enumerate(episodes):
-                first_index = sum(len(c["index"]) for c in columns)
                 episode_columns, histogram = _read_episode(episode, video, bar)
                 episode_columns.update(
                     _index_columns(
-                        len(episode_columns["timestamp"]),
-                        episode_index,
-                        first_index,
-                        tasks.index(episode.task),
+                        episode.frame_count, episode_index, first_index, tasks.index(episode.task)
                     )
                 )
                 chunk_file = data.write(_frame_table(episode_columns))
@@ -169,11 +166,12 @@ def _write_dataset(
                 )
                 columns.append(episode_columns)
                 images = images.merged(histogram)
+                first_index += episode.frame_count
         finally:
             data.close()
             video.close()
     _write_metadata(root, episodes, rows, columns, images, tasks, fps, video.first_file)
-    return sum(len(c["index"]) for c in columns), tasks
+    return first_index, tasks
 
 
 def _read_episode(
@@ -279,7 +277,7 @@ def _write_metadata(
     """info.json, stats.json, the tasks and the episode metadata (one file: at a few KiB an
     episode it holds tens of thousands before LeRobot's file size)."""
     camera = episodes[0].camera
-    frames = sum(len(c["index"]) for c in columns)
+    frames = sum(episode.frame_count for episode in episodes)
     info = {
         "codebase_version": layout.CODEBASE_VERSION,
         "robot_type": layout.ROBOT_TYPE,

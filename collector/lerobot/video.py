@@ -4,9 +4,10 @@ The codec is H.264 (libx264), 4:2:0 chroma (`yuv420p`), a key frame every 2 fram
 constant quality CRF 23. LeRobot decodes its videos with torchcodec or PyAV, both FFmpeg,
 and lists `h264` among the codecs it writes itself (`VALID_VIDEO_CODECS` in its
 `video_utils.py`); its default is AV1 (libsvtav1), which PyAV here encodes too. H.264 is
-chosen because every FFmpeg build decodes it with its own decoder (AV1 needs libdav1d or
-libaom compiled in, which not every torchcodec or FFmpeg install has), and because it encodes
-faster on a small CPU at equal quality. The key-frame interval is LeRobot's (`g=2`): a
+chosen because every FFmpeg build decodes it with its own decoder, where AV1 needs libdav1d
+or libaom compiled into the FFmpeg that torchcodec or PyAV loads; on rendered scene frames it
+also makes smaller files than LeRobot's AV1 settings at the same error
+(`bench/bench_export_codecs.py`, decision 027). The key-frame interval is LeRobot's (`g=2`): a
 random frame decodes from at most one frame before it, which is what a training loader does
 with every sample. CRF 23 is x264's own default quality.
 
@@ -33,7 +34,7 @@ VIDEO_CODEC = "libx264"
 PIXEL_FORMAT = "yuv420p"
 KEY_FRAME_INTERVAL_FRAMES = 2
 CONSTANT_RATE_FACTOR = 23
-ENCODER_PRESET = "fast"  # x264's speed/size trade-off: "fast" encodes well above camera rate
+ENCODER_PRESET = "fast"  # x264's speed/size trade-off, one step faster than its default
 
 
 @dataclass(frozen=True)
