@@ -94,13 +94,13 @@ def select_episodes(
             f"{episode_filter.describe()} selects none of the {len(listings)} recording(s) "
             f"in {folder}"
         )
-    episodes = [_source_episode(listing) for listing in kept]
-    _check_consistent(episodes)
-    for episode in tqdm(episodes, desc="verify", unit="recording", disable=not progress):
-        report = verify_recording(episode.path)
+    for listing in tqdm(kept, desc="verify", unit="recording", disable=not progress):
+        report = verify_recording(listing.path)
         if not report.ok:
             more = f" (and {len(report.problems) - 1} more)" if len(report.problems) > 1 else ""
-            raise ExportError(f"{episode.path}: fails verify: {report.problems[0]}{more}")
+            raise ExportError(f"{listing.path}: fails verify: {report.problems[0]}{more}")
+    episodes = [_source_episode(listing) for listing in kept]
+    _check_consistent(episodes)
     return episodes
 
 

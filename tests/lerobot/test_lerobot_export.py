@@ -366,3 +366,14 @@ def test_the_command_line_exports_and_says_what_it_wrote(recordings, tmp_path, c
     assert recordings_cli.main(arguments) == 2
     assert "exists (--overwrite replaces it)" in capsys.readouterr().err
     assert recordings_cli.main([*arguments, "--overwrite"]) == 0
+
+
+def test_recordings_of_another_image_size_or_rate_are_named(recordings, tmp_path):
+    write_episode(recordings, "z_small", range(3), camera=camera(160, 120))
+    with pytest.raises(ExportError, match=r"z_small.mcap: the camera is 160x120 px, a_tg.mcap's"):
+        export(recordings, tmp_path / "dataset")
+    (recordings / "z_small.mcap").unlink()
+    write_episode(recordings, "z_fast", range(3), camera_hz=60.0)
+    with pytest.raises(ExportError, match=r"z_fast.mcap: camera_hz 60 differs from a_tg.mcap's 30"):
+        export(recordings, tmp_path / "dataset")
+    assert no_leftovers(tmp_path)
