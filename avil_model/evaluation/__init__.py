@@ -14,10 +14,10 @@ from avil_model.evaluation.rollout import (
     Observation,
     Policy,
     RolloutConfig,
-    TrialResult,
     run_rollout,
 )
 from avil_model.evaluation.runner import EvaluationConfig, run_evaluation
+from collector.station.trial import TrialResult
 
 __all__ = [
     "AvilRolloutPolicy",

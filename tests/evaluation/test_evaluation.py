@@ -14,13 +14,14 @@ from avil_model.evaluation.baseline import BaselinePolicy, SimBowlDetector
 from avil_model.evaluation.cli import main
 from avil_model.evaluation.grid import GridSpec, build_grid
 from avil_model.evaluation.report import write_report
-from avil_model.evaluation.rollout import TrialResult, run_rollout
+from avil_model.evaluation.rollout import run_rollout
 from avil_model.evaluation.runner import EvaluationConfig, run_evaluation
 from avil_model.evaluation.runs import tag_run
 from collector.sim.feeding_sim import FeedingSim
 from collector.sim.scene import build_scene
 from collector.sim.scene_config import SceneConfig
 from collector.sim.station import SimStation
+from collector.station.trial import TrialResult
 from tests.evaluation_helpers import TINY_BASELINE_GRID
 
 
