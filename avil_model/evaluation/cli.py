@@ -1,4 +1,4 @@
-"""`avil-eval`: AVIL against the paper's baseline across the simulated grid.
+"""`avil-eval`: AVIL, the paper's baseline and policies of your own across the simulated grid.
 
 avil-eval runs/tg/checkpoint --output eval/tg             # the paper's grid, 5 trials each
 avil-eval --output eval/baseline                          # the baseline alone
@@ -8,6 +8,7 @@ avil-eval runs/tg/checkpoint --output eval/map --sweep positions --trials 2   # 
 avil-eval runs/tg/checkpoint --output eval/sizes --sweep bowl-size --bowl PM
 avil-eval runs/lab/checkpoint --output eval/lab --conditions lab.toml --bowl soup_bowl
 avil-eval runs/tg/checkpoint --output eval/tg --ray auto  # on the Ray cluster of this head
+avil-eval --output eval/mine --policy mylab.policies:make_policy --policy-option weights=w.pt
 """
 
 from __future__ import annotations
@@ -20,6 +21,7 @@ from pathlib import Path
 
 from avil_model.errors import TrainingInputError
 from avil_model.evaluation.grid import METHODS, GridSpec
+from avil_model.evaluation.policy_factory import PolicyFactory, parse_options
 from avil_model.evaluation.report import format_interval, write_report
 from avil_model.evaluation.rollout import RolloutConfig
 from avil_model.evaluation.runner import EvaluationConfig, run_evaluation
@@ -86,6 +88,22 @@ def build_parser() -> argparse.ArgumentParser:
         choices=METHODS,
         help="only this method (repeatable); default: both with a checkpoint, the baseline without",
     )
+    parser.add_argument(
+        "--policy",
+        action="append",
+        default=[],
+        metavar="MODULE:FACTORY",
+        help="also evaluate the policy this factory returns (repeatable), e.g. "
+        "avil_model.evaluation.nearest_demo_policy:make_policy; the interface: "
+        "avil_model/evaluation/policy_factory.py",
+    )
+    parser.add_argument(
+        "--policy-option",
+        action="append",
+        default=[],
+        metavar="KEY=VALUE",
+        help="a keyword argument (a string) for every --policy factory (repeatable)",
+    )
     add_grid_selection_arguments(parser)
     add_conditions_argument(parser)
     parser.add_argument(
@@ -122,9 +140,26 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def policies_from_args(args: argparse.Namespace) -> dict[str, PolicyFactory]:
+    """The `--policy` factories by method name, each called once here to check it."""
+    options = parse_options(args.policy_option)
+    if options and not args.policy:
+        raise ValueError("--policy-option: give the --policy it is for")
+    policies: dict[str, PolicyFactory] = {}
+    for path in args.policy:
+        factory = PolicyFactory(path, options)
+        name = factory.method_name(factory.load())
+        if name in policies:
+            raise ValueError(f"--policy {path}: method name {name!r} is taken by another --policy")
+        policies[name] = factory
+    return policies
+
+
 def config_from_args(args: argparse.Namespace) -> EvaluationConfig:
     """The evaluation the arguments name: the grid, or the sweep of `--sweep`."""
+    policies = policies_from_args(args)
     methods = tuple(args.method or (METHODS if args.checkpoint else ("baseline",)))
+    methods += tuple(policies)
     conditions = conditions_from_file(args.conditions)
     if args.sweep is None:
         grid = GridSpec(
@@ -149,6 +184,7 @@ def config_from_args(args: argparse.Namespace) -> EvaluationConfig:
         workers=args.workers,
         ray_address=args.ray,
         rollout_strips=args.save_rollouts,
+        policies=policies,
     )
 
 

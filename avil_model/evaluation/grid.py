@@ -7,13 +7,13 @@ methods see the same scene (same bowl jitter, same food packing) in the same tri
 
 from __future__ import annotations
 
-import hashlib
 import itertools
 from dataclasses import asdict, dataclass, field
 from typing import Any
 
 from collector.sim.conditions import PAPER_CONDITIONS, ConditionSet, lookup
 from collector.sim.scene_config import SceneConfig
+from collector.sim.scene_seed import scene_seed
 
 METHODS: tuple[str, ...] = ("avil", "baseline")
 DISTRACTOR_TEST_BOWL = "TG"
@@ -24,7 +24,7 @@ DISTRACTOR_TEST_POSITION = "P1"
 class Trial:
     """One rollout to run."""
 
-    method: str  # one of METHODS
+    method: str  # one of METHODS, or the name of a policy given by import path
     bowl: str
     food: str
     position: str
@@ -64,8 +64,9 @@ class Trial:
 
 @dataclass(frozen=True)
 class GridSpec:
-    """Which conditions and how many trials of each; empty tuples mean every name of
-    `conditions`."""
+    """Which methods, conditions and how many trials of each; empty condition tuples mean
+    every name of `conditions`. A method is one of METHODS or the name of a policy given by
+    import path; the runner checks that each has its policy (`EvaluationConfig`)."""
 
     methods: tuple[str, ...] = METHODS
     bowls: tuple[str, ...] = ()
@@ -81,7 +82,6 @@ class GridSpec:
         if self.trials < 1:
             raise ValueError(f"trials must be at least 1, got {self.trials}")
         for kind, names, table in (
-            ("method", self.methods, dict.fromkeys(METHODS)),
             ("bowl", self.bowls, self.conditions.bowls),
             ("food", self.foods, self.conditions.foods),
             ("position", self.positions, self.conditions.positions_m),
@@ -90,12 +90,6 @@ class GridSpec:
                 lookup(kind, name, table)
         if not self.methods:
             raise ValueError(f"no method to evaluate; valid: {', '.join(METHODS)}")
-
-
-def scene_seed(base_seed: int, bowl: str, food: str, position: str, trial_index: int) -> int:
-    """Deterministic per scene and trial, independent of the method and the grid's size."""
-    text = f"{base_seed}/{bowl}/{food}/{position}/{trial_index}"
-    return int.from_bytes(hashlib.sha256(text.encode()).digest()[:4], "little")
 
 
 def build_grid(spec: GridSpec) -> list[Trial]:

@@ -4,7 +4,8 @@ Each finished trial is appended to `results.jsonl` in the output folder (flushed
 before the next one is reported, so an interrupted evaluation resumes where it stopped:
 trials whose key is already there are not run again. Workers need no access to the output
 folder or the checkpoint folder: the checkpoint's files go to them as bytes
-(`ShippedCheckpoint`), and each trial's image strip comes back as bytes.
+(`ShippedCheckpoint`), and each trial's image strip comes back as bytes. A policy given by
+import path (`PolicyFactory`) is made by its factory in each worker.
 """
 
 from __future__ import annotations
@@ -20,13 +21,15 @@ from tqdm import tqdm
 
 from avil_model.evaluation.baseline import BaselinePolicy, SimBowlDetector
 from avil_model.evaluation.compatibility import require_matching_camera
-from avil_model.evaluation.grid import GridSpec, Trial, build_grid
-from avil_model.evaluation.rollout import Policy, RolloutConfig, TrialResult, run_rollout
+from avil_model.evaluation.grid import METHODS, GridSpec, Trial, build_grid
+from avil_model.evaluation.policy_factory import PolicyFactory
+from avil_model.evaluation.rollout import Policy, RolloutConfig, run_rollout
 from avil_model.evaluation.shipped_checkpoint import ShippedCheckpoint
 from collector.executor import ExecutorConfig, WorkerSetup, start_executor, write_returned_file
 from collector.sim.feeding_sim import FeedingSim
 from collector.sim.scene import build_scene
 from collector.sim.station import SimStation
+from collector.station.trial import TrialResult
 
 RESULTS_FILE = "results.jsonl"
 
@@ -42,6 +45,7 @@ class EvaluationConfig:
     workers: int = 2  # local worker processes, one trial at a time each
     ray_address: str | None = None  # "auto" or HOST:PORT: run the trials on that Ray cluster
     rollout_strips: int = 0  # image strips of this many trials per method, in rollouts/
+    policies: dict[str, PolicyFactory] = field(default_factory=dict)  # method -> its factory
 
 
 def completed_results(output: Path) -> dict[str, dict[str, Any]]:
@@ -76,9 +80,13 @@ class TrialOutput:
 
 
 def _init_worker(
-    checkpoint: ShippedCheckpoint | None, rollout: RolloutConfig, strips: dict[str, str]
+    checkpoint: ShippedCheckpoint | None,
+    rollout: RolloutConfig,
+    strips: dict[str, str],
+    policies: dict[str, PolicyFactory],
 ) -> None:
-    """Load the AVIL policy once per worker process (one torch thread each)."""
+    """Load the AVIL policy and the policies given by import path once per worker process
+    (one torch thread each)."""
     import torch
 
     global _worker_rollout
@@ -89,6 +97,8 @@ def _init_worker(
     _worker_policies.clear()
     if checkpoint is not None:
         _worker_policies["avil"] = checkpoint.load_policy()
+    for method, factory in policies.items():
+        _worker_policies[method] = factory.load()
 
 
 def _policy_for(method: str, station: SimStation) -> Policy:
@@ -141,6 +151,10 @@ def run_evaluation(config: EvaluationConfig) -> list[dict[str, Any]]:
     require_matching_camera(config.checkpoint, config.rollout)
     if "avil" in config.grid.methods and config.checkpoint is None:
         raise ValueError("evaluating avil needs a checkpoint; or evaluate the baseline alone")
+    valid = [*METHODS, *config.policies]
+    for method in config.grid.methods:
+        if method not in valid:
+            raise ValueError(f"unknown method {method!r}; valid: {', '.join(valid)}")
     executor_config = ExecutorConfig(config.workers, config.ray_address)
     config.output.mkdir(parents=True, exist_ok=True)
     trials = build_grid(config.grid)
@@ -163,9 +177,10 @@ def _run_trials(
 ) -> None:
     """Run the pending trials on the executor, storing each row (and strip) as it comes."""
     checkpoint = None if config.checkpoint is None else ShippedCheckpoint.read(config.checkpoint)
-    setup = WorkerSetup(
-        _init_worker, (checkpoint, config.rollout, {key: path.name for key, path in strips.items()})
-    )
+    strip_names = {key: path.name for key, path in strips.items()}
+    methods = config.grid.methods
+    policies = {method: f for method, f in config.policies.items() if method in methods}
+    setup = WorkerSetup(_init_worker, (checkpoint, config.rollout, strip_names, policies))
     with (
         start_executor(executor_config, setup) as executor,
         open(config.output / RESULTS_FILE, "a") as results_file,

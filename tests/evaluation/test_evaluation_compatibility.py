@@ -6,40 +6,30 @@ from __future__ import annotations
 
 import dataclasses
 import json
-import shutil
 from pathlib import Path
 
 import pytest
 
-from avil_model.data.training_camera import TRAINING_CAMERA_KEY, TrainingCamera
+from avil_model.data.training_camera import TrainingCamera
 from avil_model.errors import CheckpointError
 from avil_model.evaluation.cli import main
-from avil_model.evaluation.compatibility import evaluated_camera, require_matching_camera
+from avil_model.evaluation.compatibility import require_matching_camera
 from avil_model.evaluation.rollout import RolloutConfig
 from avil_model.evaluation.runner import RESULTS_FILE
 from collector.sim.scene_config import SceneConfig
+from tests.evaluation_helpers import SCENE_CAMERA, trained_on
 from tests.model_helpers import train_at_camera_hz
 
 ONE_TRIAL = [
     "--trials", "1", "--workers", "1", "--method", "avil", "--no-distractor-test",
     "--bowl", "TG", "--food", "granular", "--position", "P1",
 ]  # fmt: skip
-SCENE_CAMERA = evaluated_camera(RolloutConfig(), SceneConfig())
 
 
 @pytest.fixture(scope="module")
 def checkpoint_at_15_hz(tmp_path_factory: pytest.TempPathFactory) -> Path:
     """The checkpoint of a finished 1+1-epoch run on recordings made at 15 Hz."""
     return train_at_camera_hz(tmp_path_factory.mktemp("compatibility"), 15.0).checkpoint
-
-
-def trained_on(checkpoint: Path, destination: Path, camera: TrainingCamera) -> Path:
-    """A copy of `checkpoint` whose sidecar says it was trained with `camera`."""
-    shutil.copytree(checkpoint, destination)
-    sidecar = json.loads((destination / "model.json").read_text())
-    sidecar[TRAINING_CAMERA_KEY] = camera.to_dict()
-    (destination / "model.json").write_text(json.dumps(sidecar))
-    return destination
 
 
 def with_fx_px(fx_px: float) -> TrainingCamera:
