@@ -166,7 +166,7 @@ class ScoopEnv(gymnasium.Env[dict[str, np.ndarray], np.ndarray]):
             float(trial.score),
             trial.lifted_and_held,
             trial.timed_out,
-            (self._info()),
+            self._info(),
         )
 
     def render(self) -> np.ndarray | None:
