@@ -6,6 +6,7 @@ avil-eval runs/tg/checkpoint --output eval/quick --trials 1 --bowl TG --food gra
 avil-eval --combine eval/seed-0 eval/seed-1 eval/seed-2 --output eval/seeds   # one report
 avil-eval runs/tg/checkpoint --output eval/map --sweep positions --trials 2   # over the table
 avil-eval runs/tg/checkpoint --output eval/sizes --sweep bowl-size --bowl PM
+avil-eval --combine map/seed-0 map/seed-1 map/seed-2 --output map/seeds  # sweeps over trainings
 avil-eval runs/lab/checkpoint --output eval/lab --conditions lab.toml --bowl soup_bowl
 avil-eval runs/tg/checkpoint --output eval/tg --ray auto  # on the Ray cluster of this head
 avil-eval --output eval/mine --policy mylab.policies:make_policy --policy-option weights=w.pt
@@ -27,6 +28,7 @@ from avil_model.evaluation.rollout import RolloutConfig
 from avil_model.evaluation.runner import EvaluationConfig, run_evaluation
 from avil_model.evaluation.runs import load_runs, load_trained_conditions, tag_run, union_conditions
 from avil_model.evaluation.sweep_report import SWEEP_MD, write_sweep_report
+from avil_model.evaluation.sweep_runs import combine_sweeps, is_sweep_folder
 from avil_model.evaluation.sweeps import (
     DEFAULT_DIAMETERS_M,
     DEFAULT_STEP_M,
@@ -74,7 +76,8 @@ def build_parser() -> argparse.ArgumentParser:
         type=Path,
         nargs="+",
         metavar="EVAL",
-        help="write one report over these evaluation folders (one training each) instead",
+        help="write one report over these evaluation folders (one training each) instead; "
+        "sweep folders (avil-eval --sweep) give one sweep report over the trainings",
     )
     parser.add_argument("--output", type=Path, required=True, help="folder for results + report")
     parser.add_argument("--trials", type=int, default=GridSpec.trials, help="trials per condition")
@@ -246,7 +249,14 @@ def main(argv: Sequence[str] | None = None) -> int:
     try:
         args = build_parser().parse_args(argv)
         if args.combine:
-            summary = combine(_combined_runs(args), args.output)
+            runs = _combined_runs(args)
+            sweeps = [is_sweep_folder(folder) for folder in runs.values()]
+            if any(sweeps) and not all(sweeps):
+                raise ValueError("--combine takes sweep folders or grid folders, not both")
+            if all(sweeps):
+                _print_combined_sweep(combine_sweeps(runs, args.output), args.output)
+                return 0
+            summary = combine(runs, args.output)
         elif args.sweep is not None:
             summary = evaluate_sweep(config_from_args(args), args.sweep)
         else:
@@ -265,6 +275,14 @@ def main(argv: Sequence[str] | None = None) -> int:
     for method, interval in summary["overall"]["means"].items():
         print(f"{method}: mean success {format_interval(interval)}")
     return 0
+
+
+def _print_combined_sweep(summary: dict, output: Path) -> None:
+    print(output / SWEEP_MD)
+    for region, entry in summary.get("goal", {}).items():
+        for method in summary["methods"]:
+            interval = None if entry is None else entry["means"][method]
+            print(f"{method} {region}: mean success {format_interval(interval)}")
 
 
 if __name__ == "__main__":

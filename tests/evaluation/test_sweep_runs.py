@@ -9,6 +9,7 @@ from pathlib import Path
 import cv2
 import pytest
 
+from avil_model.evaluation.cli import EXIT_BAD_INPUT, main
 from avil_model.evaluation.runner import RESULTS_FILE
 from avil_model.evaluation.sweep_report import (
     BOWL_SIZE_PNG,
@@ -132,3 +133,27 @@ def test_sweeps_of_different_kinds_or_no_sweep_are_refused(tmp_path: Path) -> No
     with pytest.raises(ValueError, match=r"empty: no sweep.json"):
         combine_sweeps({"p": positions, "e": tmp_path / "empty"}, tmp_path / "out")
     assert not (tmp_path / "out").exists()
+
+
+def test_avil_eval_combine_takes_sweep_folders(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    folders = [
+        _sweep_folder(
+            tmp_path / name, "positions", {"near": {"avil": [1.0], "baseline": [0.7]}}, placed
+        )
+        for name, placed in (("a", _placed((0.0, 0.5))), ("b", _placed((0.01, 0.5))))
+    ]
+    output = tmp_path / "combined"
+    assert main(["--combine", *map(str, folders), "--output", str(output)]) == 0
+    lines = capsys.readouterr().out.splitlines()
+    assert lines[0] == str(output / SWEEP_MD)
+    assert "avil inside: mean success 1.00 [1.00, 1.00]" in lines
+    assert "baseline band: mean success –" in lines
+
+    grid_folder = tmp_path / "grid"
+    grid_folder.mkdir()
+    (grid_folder / RESULTS_FILE).write_text("")
+    arguments = ["--combine", str(folders[0]), str(grid_folder), "--output", str(tmp_path / "x")]
+    assert main(arguments) == EXIT_BAD_INPUT
+    assert "sweep folders or grid folders, not both" in capsys.readouterr().err
