@@ -20,7 +20,7 @@ import numpy as np
 
 from collector.capture.episode_recorder import EpisodeRecorder, RecorderConfig
 from collector.expert.scoop import ScoopParams, run_scoop
-from collector.recording.contract import DEFAULT_CAMERA_HZ
+from collector.recording.contract import DEFAULT_CAMERA_HZ, STILL_START_S
 from collector.recording.types import FoodState, Outcome
 from collector.sim.feeding_sim import FeedingSim
 from collector.sim.ik import SpoonIK
@@ -57,7 +57,7 @@ class ScoopRanges:
 class ExpertConfig:
     """How the expert's episodes go, besides the scene."""
 
-    still_s: float = 0.5  # the arm waits at the start pose, recorded, before moving
+    still_s: float = STILL_START_S  # the arm waits at the start pose, recorded, before moving
     hold_s: float = 2.0  # spoon held still above the bowl before the score is taken
     # Std of white pushes on the servos per control tick, rad: the expert corrects them, so
     # the demos show how to get back on the path (DART: Laskey et al. 2017). A policy

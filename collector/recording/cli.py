@@ -1,6 +1,6 @@
-"""`avil-recordings`: list, show, verify, recover and delete episode recordings.
+"""`avil-recordings`: list, show, verify, recover, trim and delete episode recordings.
 
-A thin layer over `catalog`, `reader`, `verify` and `recovery`. Exit codes: 0 success, 1 a
+A thin layer over `catalog`, `reader`, `verify`, `recovery` and `trim`. Exit codes: 0 success, 1 a
 verification failed, a file shown is damaged, or something was left undone, 2 bad input (one
 line on stderr, no traceback).
 """
@@ -18,6 +18,7 @@ from collector.recording.catalog import RecordingListing, delete_recording, list
 from collector.recording.frame_ranges import format_ranges
 from collector.recording.reader import open_recording
 from collector.recording.recovery import RecoveryResult, recover_damaged, recover_folder
+from collector.recording.trim import trim_recording
 from collector.recording.types import RecordingError
 from collector.recording.verify import verify_recording
 
@@ -55,6 +56,31 @@ def _parser() -> argparse.ArgumentParser:
     )
     recover.add_argument("path", nargs="?", type=Path, default=default_folder)
     recover.set_defaults(command=_recover)
+
+    trim_help = "keep frames A to B of a recording; the trimmed copy replaces it atomically"
+    trim = commands.add_parser("trim", help=trim_help, description=trim_help)
+    trim.add_argument("file", type=Path, help="the recording (*.mcap) to trim")
+    trim.add_argument(
+        "--start-frame",
+        type=int,
+        required=True,
+        metavar="A",
+        help="the first frame kept, counted from 0 as `show` counts the frames",
+    )
+    trim.add_argument(
+        "--end-frame",
+        type=int,
+        required=True,
+        metavar="B",
+        help=f"the last frame kept (included); at least {contract.MIN_EPISODE_FRAMES} frames "
+        "are kept",
+    )
+    trim.add_argument(
+        "--output",
+        type=Path,
+        help="write the trimmed recording here instead, leaving FILE as it is (default: FILE)",
+    )
+    trim.set_defaults(command=_trim)
 
     delete = commands.add_parser("delete", help="delete one recording")
     delete.add_argument("file", type=Path)
@@ -191,6 +217,19 @@ def _recovery_line(result: RecoveryResult) -> str:
     if result.kept_as is not None:
         line += f"; the damaged file is kept as {result.kept_as.name}"
     return line
+
+
+def _trim(arguments: argparse.Namespace) -> int:
+    result = trim_recording(
+        arguments.file, arguments.start_frame, arguments.end_frame, output=arguments.output
+    )
+    print(
+        _printable(
+            f"{result.path}: frames {result.first_frame} to {result.last_frame} of "
+            f"{arguments.file.name} kept ({result.frames_kept} frames)"
+        )
+    )
+    return 0
 
 
 def _delete(arguments: argparse.Namespace) -> int:

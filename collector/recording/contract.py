@@ -32,6 +32,17 @@ DEFAULT_CAMERA_HZ: float = 30.0
 DEFAULT_CONTROL_HZ: float = 60.0
 """Joint-target updates per second unless a station says otherwise; a multiple of the camera's."""
 
+STILL_START_S: float = 0.5
+"""The still start a demonstration begins with: the arm at its start pose before it first
+moves. The scripted expert waits this long (`ExpertConfig.still_s`) and the teleop page keeps
+this much of the wait before the spoon first moves (`SessionConfig.lead_in_s`), so both kinds
+of demo show the scene before the spoon enters it, in the same way."""
+MIN_EPISODE_FRAMES: int = 6
+"""The fewest frames a trim may keep. A training sample at frame t holds the joints of k
+frames up to t and the m frames after it (k = 4, m = 2 by default in avil_model's
+`NetworkConfig`, which the recording layer does not import): a shorter recording gives no
+sample. A test checks the model's default k + m against it."""
+
 # Scene-config keys (`collector.sim.SceneConfig` fields of the same names) that readers of a
 # recording's `METADATA_SCENE_CONFIG` use to tell its conditions apart.
 SCENE_KEY_BOWL = "bowl"
@@ -138,6 +149,7 @@ METADATA_NAMES: tuple[str, ...] = (
 RECORDING_SUFFIX = ".mcap"
 PARTIAL_SUFFIX = ".partial.mcap"  # an episode still being written, or left by a crash
 RECOVERY_TEMP_SUFFIX = ".recovering.tmp"  # a recovered file not yet complete
+TRIM_TEMP_SUFFIX = ".trimming.tmp"  # a trimmed copy not yet complete (`collector.recording.trim`)
 BROKEN_SUFFIX = ".mcap.broken"  # a damaged recording, kept as it was once recovered
 DEFAULT_RECORDINGS_DIR = Path("recordings")
 CHUNK_SIZE_BYTES = 64 * 1024  # a kill -9 loses at most the chunk being filled

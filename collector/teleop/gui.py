@@ -7,19 +7,22 @@ of the session's state so they can be checked without a browser.
 
 from __future__ import annotations
 
-import collections
 import dataclasses
 import enum
+import html
 from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
 import viser
 
+from collector.recording import contract
 from collector.recording.catalog import RecordingListing
 from collector.recording.contract import JOINT_NAMES
 from collector.recording.recovery import RecoveryResult
 from collector.sim.scene_config import SceneConfig
+from collector.teleop.data_warnings import DataWarning, WarningThresholds, long_episode
+from collector.teleop.review import EpisodeReview
 
 
 class Action(enum.Enum):
@@ -32,6 +35,10 @@ class Action(enum.Enum):
     SCORE_1 = "score override: 1"
     SCORE_07 = "score override: 0.7"
     SCORE_0 = "score override: 0"
+    TRIM_START = "review: the episode starts at the frame shown"
+    TRIM_END = "review: the episode ends at the frame shown"
+    TRIM_DEFAULT = "review: keep the default frames (the idle tail removed)"
+    DELETE_EPISODE = "delete the episode chosen in the list (after confirmation)"
 
 
 @dataclass(frozen=True)
@@ -79,7 +86,13 @@ class TeleopGui:
     status: viser.GuiMarkdownHandle
     camera: viser.GuiImageHandle
     joints: list[viser.GuiSliderHandle]
-    catalog: viser.GuiMarkdownHandle
+    review: viser.GuiFolderHandle  # shown in review only
+    review_frame: viser.GuiSliderHandle  # the frame shown, 0 .. frames - 1
+    review_image: viser.GuiImageHandle
+    review_text: viser.GuiMarkdownHandle
+    catalog: viser.GuiHtmlHandle
+    delete_choice: viser.GuiDropdownHandle  # an episode of the list, or NO_EPISODE
+    delete_button: viser.GuiButtonHandle
 
     def scene_config(self, base: SceneConfig) -> SceneConfig:
         """`base` with the conditions chosen on the page; the names are entries of
@@ -97,6 +110,18 @@ class TeleopGui:
     @property
     def score_override(self) -> float | None:
         return SCORE_CHOICES[self.score.value]
+
+    def show_review(self, review: EpisodeReview | None) -> None:
+        """Show the review of `review`'s episode from its first frame kept; hide it on None."""
+        self.review.visible = review is not None
+        if review is None:
+            return
+        self.review_frame.max = max(review.frame_count - 1, 1)
+        self.review_frame.value = review.kept.first
+        self.review_image.image = review.frame_rgb(review.kept.first)
+
+
+NO_EPISODE = "(no episode)"
 
 
 def build_gui(
@@ -127,6 +152,16 @@ def build_gui(
     # message), and above them it moved Stop under the pointer while Discard took its place.
     status = gui.add_markdown("")
     conditions = scene.conditions
+    with gui.add_folder("Review: trim before saving", visible=False) as review:
+        review_image = gui.add_image(camera_rgb, label="Episode frame", format="jpeg")
+        review_frame = gui.add_slider("Frame", min=0, max=1, step=1, initial_value=0)
+        review_text = gui.add_markdown("")
+        for action, label in (
+            (Action.TRIM_START, "Start here"),
+            (Action.TRIM_END, "End here"),
+            (Action.TRIM_DEFAULT, "Default trim"),
+        ):
+            buttons[action] = gui.add_button(label)
     with gui.add_folder("Scene"):
         bowl = gui.add_dropdown("Bowl", tuple(conditions.bowls), initial_value=scene.bowl)
         food = gui.add_dropdown("Food", tuple(conditions.foods), initial_value=scene.food)
@@ -152,7 +187,9 @@ def build_gui(
     with gui.add_folder("Keyboard shortcuts"):
         gui.add_markdown(shortcuts_markdown())
     with gui.add_folder("Recordings in this folder"):
-        catalog = gui.add_markdown("")
+        catalog = gui.add_html("")
+        delete_choice = gui.add_dropdown("Episode", (NO_EPISODE,))
+        delete_button = gui.add_button("Delete episode…", color="red")
     for action, button in buttons.items():
         button.on_click(lambda _event, action=action: on_action(action))
     for shortcut in SHORTCUTS:
@@ -171,7 +208,13 @@ def build_gui(
         status=status,
         camera=camera,
         joints=joints,
+        review=review,
+        review_frame=review_frame,
+        review_image=review_image,
+        review_text=review_text,
         catalog=catalog,
+        delete_choice=delete_choice,
+        delete_button=delete_button,
     )
 
 
@@ -192,10 +235,16 @@ def status_markdown(
     real_time_factor: float,
     auto_score: float | None,
     message: str,
+    *,
+    score_override: float | None = None,
+    waiting_for_motion: bool = False,
+    warnings: tuple[DataWarning, ...] = (),
 ) -> str:
-    """The status panel: episode state, recorded time and frames, RTF and its warning."""
+    """The status panel: episode state, recorded time and frames, RTF and its warning, the
+    score with the override chosen, and what spoils the data now."""
+    shown_state = f"{state} (waiting for the spoon to move)" if waiting_for_motion else state
     lines = [
-        f"**Episode:** {state}",
+        f"**Episode:** {shown_state}",
         f"**Recorded:** {recording_s:.1f} s sim time, {frames} frames",
         f"**Real-time factor:** {real_time_factor:.2f}",
     ]
@@ -204,46 +253,123 @@ def status_markdown(
             "⚠️ **Falling behind real time**: the simulation runs slower than the clock; "
             "the recording stays exact in simulation time."
         )
-    if auto_score is not None:
-        lines.append(f"**Automatic score:** {auto_score:g}")
+    if auto_score is not None or score_override is not None:
+        lines.append(f"**Score:** {score_text(auto_score, score_override)}")
+    lines += [f"⚠️ **{warning.kind.value}**: {warning.detail}" for warning in warnings]
     if message:
         lines.append(message)
     return "\n\n".join(lines)
 
 
-def catalog_markdown(listings: list[RecordingListing]) -> str:
-    """Episode counts per condition, the problems of unreadable files and what recovered
-    files lost."""
-    counts = collections.Counter(
-        (listing.bowl, listing.food, listing.position)
-        for listing in listings
-        if listing.problem is None
-    )
-    rows = [
-        f"| {bowl} | {food} | {position} | {count} |"
-        for (bowl, food, position), count in sorted(counts.items())
+def score_text(auto_score: float | None, score_override: float | None) -> str:
+    """`automatic 1`, `override 0.7 (automatic 1)`, or the override alone before a stop."""
+    automatic = None if auto_score is None else f"automatic {auto_score:g}"
+    if score_override is None:
+        return automatic or "automatic"
+    override = f"override {score_override:g}"
+    return override if automatic is None else f"{override} ({automatic})"
+
+
+def review_markdown(
+    review: EpisodeReview, thresholds: WarningThresholds, score_override: float | None
+) -> str:
+    """What the review keeps and why to look again: the score, the frames kept against the
+    episode's, and the warnings by frame."""
+    kept, frames = review.kept, review.frame_count
+    lines = [
+        f"**Score:** {score_text(review.auto_score, score_override)}",
+        f"**Keeping** frames {kept.first}-{kept.last} of 0-{frames - 1}: "
+        f"{review.duration_s(kept.count):.1f} s of {review.duration_s(frames):.1f} s"
+        + (" (the default: idle tail removed)" if kept == review.default else ""),
+        "Move **Frame**, then **Start here** or **End here**; "
+        f"at least {contract.MIN_EPISODE_FRAMES} frames are kept.",
     ]
-    problems = [
-        f"- {listing.path.name}: {listing.problem or listing.recovery_note}"
+    warnings = [f"⚠️ {warning.describe()}" for warning in review.warnings]
+    length = long_episode(review.duration_s(kept.count), thresholds)
+    if length is not None:
+        warnings.append(f"⚠️ {length.kind.value} ({length.detail})")
+    return "\n\n".join(lines + warnings)
+
+
+def catalog_html(listings: list[RecordingListing]) -> str:
+    """The episodes of the folder, one row each (name, condition, duration, score,
+    override), then the problems of unreadable files and what recovered files lost. Names
+    are escaped and wrap anywhere, so a long one is never clipped."""
+    episodes = [listing for listing in listings if listing.problem is None]
+    rows = [
+        "<tr>"
+        f"<td>{wrapping_html(listing.path.name)}</td>"
+        f"<td>{html.escape(condition_text(listing))}</td>"
+        f"<td>{listing.duration_s:.1f} s</td>"
+        f"<td>{_listed_score(listing)}</td>"
+        f"<td>{_listed_override(listing)}</td>"
+        "</tr>"
+        for listing in episodes
+    ]
+    noun = "episode" if len(episodes) == 1 else "episodes"
+    parts = [f"<p><b>{len(episodes)} {noun}</b></p>"]
+    if rows:
+        header = "".join(
+            f"<th>{name}</th>" for name in ("File", "Condition", "Duration", "Score", "Override")
+        )
+        parts.append(
+            '<table style="width:100%;font-size:0.8em;text-align:left;table-layout:fixed">'
+            f"<tr>{header}</tr>{''.join(rows)}</table>"
+        )
+    notes = [
+        f"<li>{wrapping_html(listing.path.name)}: "
+        f"{html.escape(listing.problem or listing.recovery_note or '')}</li>"
         for listing in listings
         if listing.problem or listing.recovery_note
     ]
-    total = sum(counts.values())
-    parts = [f"**{total} episodes**"]
-    if rows:
-        parts.append(
-            "\n".join(["| Bowl | Food | Position | Episodes |", "|---|---|---|---|", *rows])
-        )
-    if problems:
-        parts.append("\n".join(problems))
-    return "\n\n".join(parts)
+    if notes:
+        parts.append(f'<ul style="font-size:0.8em">{"".join(notes)}</ul>')
+    return "".join(parts)
+
+
+def condition_text(listing: RecordingListing) -> str:
+    """`TG / granular / P1`."""
+    return " / ".join(value or "?" for value in (listing.bowl, listing.food, listing.position))
+
+
+def deletable_episodes(listings: list[RecordingListing], in_use: str | None) -> tuple[str, ...]:
+    """The file names the page may delete: the folder's recordings, no partial file (one
+    may be being written) and not `in_use` (the file of the episode in review)."""
+    return tuple(
+        listing.path.name
+        for listing in listings
+        if not contract.is_partial(listing.path) and listing.path.name != in_use
+    )
+
+
+def wrapping_html(text: str) -> str:
+    """`text` as HTML that markdown also leaves as it is (markup and punctuation as
+    character references), breaking anywhere when it does not fit the panel."""
+    escaped = "".join(f"&#{ord(char)};" if char in _REFERENCED else char for char in text)
+    return f'<span style="overflow-wrap:anywhere">{escaped}</span>'
+
+
+_REFERENCED = frozenset("&<>\"'\\`*_{}[]()#+-.!|~")
+
+
+def _listed_score(listing: RecordingListing) -> str:
+    if listing.outcome is not None:
+        return f"{listing.outcome.effective_score:g}"
+    return "interrupted" if listing.end_status == contract.END_STATUS_INTERRUPTED else "unscored"
+
+
+def _listed_override(listing: RecordingListing) -> str:
+    if listing.outcome is None or listing.outcome.score_override is None:
+        return ""
+    return f"{listing.outcome.score_override:g} (automatic {listing.outcome.score:g})"
 
 
 def recovery_markdown(results: list[RecoveryResult]) -> str:
     """What the start-up recovery of partial files did, one line per file."""
     return "\n\n".join(
-        f"Recovered {result.frames_recovered} frames into {result.recording_path.name}"
+        f"Recovered {result.frames_recovered} frames into "
+        f"{wrapping_html(result.recording_path.name)}"
         if result.recording_path is not None
-        else f"⚠️ {result.partial_path.name}: {result.problem}"
+        else f"⚠️ {wrapping_html(f'{result.partial_path.name}: {result.problem}')}"
         for result in results
     )

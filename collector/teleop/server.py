@@ -22,20 +22,24 @@ from dataclasses import dataclass, field
 import numpy as np
 import viser
 
-from collector.recording.catalog import list_recordings
+from collector.recording.catalog import delete_recording, list_recordings
 from collector.recording.recovery import RecoveryResult, recover_folder
 from collector.sim.camera_worker import CameraWorker
 from collector.sim.scene_config import SceneConfig
 from collector.teleop.access import AccessPolicy, check_token, page_url
 from collector.teleop.gui import (
+    NO_EPISODE,
     SCORE_OF_ACTION,
     Action,
     TeleopGui,
     build_gui,
-    catalog_markdown,
+    catalog_html,
+    deletable_episodes,
     key_label,
     recovery_markdown,
+    review_markdown,
     status_markdown,
+    wrapping_html,
 )
 from collector.teleop.latency import LatencyLog
 from collector.teleop.limits import quat_to_rotation, rotation_to_quat
@@ -88,6 +92,8 @@ class TeleopServer:
         self._gizmo_goal: tuple[np.ndarray, np.ndarray, float] | None = None
         self._joint_goal: np.ndarray | None = None
         self._snap_requested = threading.Event()
+        self._delete_name: str | None = None  # confirmed on the page, for the sim thread
+        self._review_frame_shown: int | None = None
         self._message = recovery_markdown(self.recovered)
         self._stop = threading.Event()
         self._thread = threading.Thread(target=self._run, name="teleop-sim", daemon=True)
@@ -99,6 +105,7 @@ class TeleopServer:
         )
         for slider in self.gui.joints:
             slider.on_update(self._on_joint_slider)
+        self.gui.delete_button.on_click(self._on_delete_click)
         self._sync_joint_sliders()
         self._refresh_catalog()
         self.guard.policy = AccessPolicy.for_server(
@@ -117,6 +124,13 @@ class TeleopServer:
     def request(self, action: Action) -> None:
         """Queue an action for the simulation thread, as a button or shortcut does."""
         self._actions.put(action)
+
+    def request_delete(self, name: str) -> None:
+        """Queue the deletion of the folder's recording `name` (a file name of the list), as
+        the confirmation on the page does; any other name is refused there."""
+        with self._gizmo_lock:
+            self._delete_name = name
+        self.request(Action.DELETE_EPISODE)
 
     def close(self) -> None:
         """Stop the simulation thread, discard an unsaved episode, stop the server."""
@@ -162,6 +176,26 @@ class TeleopServer:
         with self._gizmo_lock:
             self._joint_goal = goal
 
+    def _on_delete_click(self, event: viser.GuiEvent) -> None:
+        """Ask the person who clicked, in a modal, before deleting the chosen episode."""
+        name = self.gui.delete_choice.value
+        if event.client is None or name == NO_EPISODE:
+            return
+        with event.client.gui.add_modal("Delete this episode?") as modal:
+            event.client.gui.add_markdown(
+                f"{wrapping_html(name)} is deleted from the recordings folder; this cannot be "
+                "undone."
+            )
+            confirm = event.client.gui.add_button("Delete", color="red")
+            cancel = event.client.gui.add_button("Cancel")
+
+        def confirmed(_event: viser.GuiEvent) -> None:
+            modal.close()
+            self.request_delete(name)
+
+        confirm.on_click(confirmed)
+        cancel.on_click(lambda _event: modal.close())
+
     def _run(self) -> None:
         session = self.session
         rate_hz = session.scene.config.control_rate_hz
@@ -188,6 +222,7 @@ class TeleopServer:
                 pending_latency.clear()
             if tick % ticks_per_image == 0:
                 self._update_camera()
+            self._update_review_image()
             if tick % ticks_per_status == 0:
                 self._update_status()
             self.latency.add_tick(time.perf_counter() - started_s)
@@ -216,51 +251,128 @@ class TeleopServer:
                 return
             try:
                 self._apply(action)
-            except (RuntimeError, ValueError) as error:
-                self._message = f"⚠️ {error}"
+            except (RuntimeError, ValueError, OSError) as error:
+                self._message = f"⚠️ {wrapping_html(str(error))}"
+            self._update_status()  # every action shows at once, not at the next status tick
 
     def _apply(self, action: Action) -> None:
         session, gui = self.session, self.gui
         if action in SCORE_OF_ACTION:
             gui.score.value = SCORE_OF_ACTION[action]
+            self._update_review_text()
             return
         if action is Action.TOGGLE_RECORDING:
             if session.state is EpisodeState.RECORDING:
                 score = session.stop()
                 self._message = (
-                    f"Stopped: automatic score {score:g}. "
-                    f"Save [{key_label(Action.SAVE)}] or discard [{key_label(Action.DISCARD)}]."
+                    f"Stopped: automatic score {score:g}. Trim it below, then save "
+                    f"[{key_label(Action.SAVE)}] or discard [{key_label(Action.DISCARD)}]."
                 )
                 gui.toggle_button.label = f"Start recording [{key_label(Action.TOGGLE_RECORDING)}]"
+                self._show_review()
                 return
             if session.state is EpisodeState.REVIEW:
                 raise RuntimeError(
                     f"save [{key_label(Action.SAVE)}] or discard [{key_label(Action.DISCARD)}] "
                     "the stopped episode first"
                 )
+            self._show_pending("starting: resetting the scene")
             self._restart(session.start)
             gui.toggle_button.label = f"Stop recording [{key_label(Action.TOGGLE_RECORDING)}]"
-            self._message = "Recording."
+            self._message = "Recording: the episode starts when the spoon first moves."
         elif action is Action.SAVE:
             override = gui.score_override
+            self._show_pending("saving")
             path = session.save(override)
             gui.score.value = "auto"
             scored = "" if override is None else f", override {override:g}"
-            self._message = f"Saved {path.name} (score {session.last_auto_score:g}{scored})"
+            self._message = (
+                f"Saved {wrapping_html(path.name)} (score {session.last_auto_score:g}{scored})"
+            )
+            self._show_review()
             self._refresh_catalog()
         elif action is Action.DISCARD:
             session.discard()
             gui.toggle_button.label = f"Start recording [{key_label(Action.TOGGLE_RECORDING)}]"
             self._message = "Discarded."
+            self._show_review()
         elif action is Action.RERECORD:
+            self._show_pending("starting again: resetting the scene")
             self._restart(session.rerecord)
             gui.toggle_button.label = f"Stop recording [{key_label(Action.TOGGLE_RECORDING)}]"
             self._message = "Recording again."
+            self._show_review()
         elif action is Action.RESET:
             if gui.randomise.value and session.state is EpisodeState.IDLE:
                 gui.seed.value = int(np.random.default_rng().integers(0, 1_000_000))
+            self._show_pending("resetting the scene")
             self._restart(session.reset)
             self._message = "Scene reset."
+        elif action in (Action.TRIM_START, Action.TRIM_END, Action.TRIM_DEFAULT):
+            self._trim(action)
+        elif action is Action.DELETE_EPISODE:
+            self._delete_chosen()
+
+    def _trim(self, action: Action) -> None:
+        review = self.session.review
+        if review is None:
+            raise RuntimeError("no stopped episode to trim")
+        frame = int(self.gui.review_frame.value)
+        if action is Action.TRIM_START:
+            review.keep(frame, review.kept.last)
+        elif action is Action.TRIM_END:
+            review.keep(review.kept.first, frame)
+        else:
+            review.keep(review.default.first, review.default.last)
+        self._message = ""
+        self._update_review_text()
+
+    def _delete_chosen(self) -> None:
+        """Delete the recording confirmed on the page: only a name the folder's list offers
+        for deletion, so never a file outside the folder, a partial file or the one under
+        review."""
+        with self._gizmo_lock:
+            name, self._delete_name = self._delete_name, None
+        folder = self.config.session.folder
+        in_review = self.session.recording_path
+        offered = deletable_episodes(
+            list_recordings(folder), None if in_review is None else in_review.name
+        )
+        if name is None or name not in offered:
+            raise ValueError(f"{name}: not a recording of {folder} that can be deleted")
+        delete_recording(folder / name)
+        self._message = f"Deleted {wrapping_html(name)}."
+        self._refresh_catalog()
+
+    def _show_pending(self, doing: str) -> None:
+        """Show what a slow action is doing before it runs (a scene reset takes a while)."""
+        self._message = f"⏳ {doing}…"
+        self._update_status()
+
+    def _show_review(self) -> None:
+        """Show the review panel of the stopped episode, or hide it when there is none."""
+        review = self.session.review
+        self.gui.show_review(review)
+        self._review_frame_shown = None if review is None else review.kept.first
+        self._update_review_text()
+
+    def _update_review_text(self) -> None:
+        review = self.session.review
+        if review is None:
+            return
+        text = review_markdown(review, self.config.session.warnings, self.gui.score_override)
+        if text != self.gui.review_text.content:  # the score dropdown may have changed
+            self.gui.review_text.content = text
+
+    def _update_review_image(self) -> None:
+        """Show the frame the review's slider is on, once per change."""
+        review = self.session.review
+        if review is None:
+            return
+        frame = int(self.gui.review_frame.value)
+        if frame != self._review_frame_shown:
+            self.gui.review_image.image = review.frame_rgb(frame)
+            self._review_frame_shown = frame
 
     def _restart(self, begin: Callable[[SceneConfig], object]) -> None:
         """Run `begin(scene_config)` (a reset or a start) and redraw if the scene changed."""
@@ -305,12 +417,23 @@ class TeleopServer:
             self.pacer.real_time_factor,
             session.auto_score,
             self._message,
+            score_override=self.gui.score_override,
+            waiting_for_motion=session.waiting_for_motion,
+            warnings=tuple(session.active_warnings),
         )
+        self._update_review_text()
         if not session.controller.joint_goal_active:  # leave the sliders to the operator
             self._sync_joint_sliders()
 
     def _refresh_catalog(self) -> None:
-        self.gui.catalog.content = catalog_markdown(list_recordings(self.config.session.folder))
+        listings = list_recordings(self.config.session.folder)
+        self.gui.catalog.content = catalog_html(listings)
+        in_review = self.session.recording_path
+        names = deletable_episodes(listings, None if in_review is None else in_review.name)
+        choice = self.gui.delete_choice
+        choice.options = names or (NO_EPISODE,)
+        if choice.value not in choice.options:
+            choice.value = choice.options[0]
 
     def _blank_image(self) -> np.ndarray:
         camera = self.session.scene.config.camera

@@ -3,14 +3,20 @@
 Everything the page controls happens here, with no browser involved, one call at a time
 from the simulation loop's thread. An episode goes IDLE → RECORDING → REVIEW, then SAVED
 (back to IDLE) or discarded. Starting always resets the scene first, so every demo begins
-like the paper's: the arm at its start pose over a settled heap of food. Stopping freezes the
-automatic score of that instant; saving writes it with the operator's override, if any.
+like the paper's: the arm at its start pose over a settled heap of food. The file holds the
+demonstration only: its first frame is `lead_in_s` before the spoon first moves, and the
+review trims the rest (`collector.teleop.review`).
+
+While recording, the state is checked for what spoils the data (`data_warnings`). Stopping
+freezes the automatic score of that instant and closes the file with it, to be reviewed:
+saving rewrites it with the frames kept and the operator's override, if any (a crash in
+review leaves the whole episode saved with its automatic score); discarding deletes it.
 """
 
 from __future__ import annotations
 
 import enum
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from datetime import UTC, datetime
 from pathlib import Path
 
@@ -19,6 +25,7 @@ import numpy as np
 from collector.capture.episode_recorder import EpisodeRecorder, RecorderConfig
 from collector.recording import contract
 from collector.recording.contract import DEFAULT_CAMERA_HZ
+from collector.recording.trim import trim_recording
 from collector.recording.types import Outcome
 from collector.sim.feeding_sim import FeedingSim
 from collector.sim.ik import SpoonIK
@@ -26,7 +33,15 @@ from collector.sim.scene import build_scene
 from collector.sim.scene_config import SceneConfig
 from collector.sim.station import SimStation
 from collector.teleop.controller import TeleopController
+from collector.teleop.data_warnings import (
+    DataWarning,
+    DataWarningLog,
+    StateChecker,
+    WarningThresholds,
+    long_episode,
+)
 from collector.teleop.limits import WorkspaceLimits
+from collector.teleop.review import EpisodeReview, default_frames_kept, frame_warnings
 
 
 class EpisodeState(enum.Enum):
@@ -37,16 +52,26 @@ class EpisodeState(enum.Enum):
 
 @dataclass(frozen=True)
 class SessionConfig:
-    """Where episodes go and who records them."""
+    """Where episodes go, who records them, and what an episode keeps."""
 
     folder: Path = contract.DEFAULT_RECORDINGS_DIR
     operator: str = "operator"  # a person's name, written into every recording
     camera_hz: float = DEFAULT_CAMERA_HZ  # the simulated camera's rate, recorded
+    # The still arm kept before the spoon first moves, as the scripted expert's demos start.
+    lead_in_s: float = contract.STILL_START_S
+    # The idle tail the default trim keeps after the arm's last motion.
+    tail_kept_s: float = contract.STILL_START_S
+    warnings: WarningThresholds = field(default_factory=WarningThresholds)
+
+    def __post_init__(self) -> None:
+        if self.lead_in_s < 0 or self.tail_kept_s < 0:
+            raise ValueError("lead_in_s and tail_kept_s must be >= 0")
 
 
 class TeleopSession:
     """One scene at a time as a `SimStation`, driven by a `TeleopController`, recorded on
-    demand. Everything but building the station goes through the station's protocol."""
+    demand. Everything but building the station and checking its state goes through the
+    station's protocol."""
 
     def __init__(
         self,
@@ -62,14 +87,19 @@ class TeleopSession:
         self.auto_score: float | None = None  # frozen at stop, until saved or discarded
         self.last_auto_score: float | None = None  # of the last saved episode
         self.last_saved: Path | None = None
+        self.review: EpisodeReview | None = None  # the stopped episode, in review
         self._recorder: EpisodeRecorder | None = None
-        self._recording_start_tick = 0
+        self._warning_log = DataWarningLog(config.warnings)
+        self._ticks_per_check = 1
         self._build(scene_config)
 
     def _build(self, scene_config: SceneConfig) -> None:
         self.scene = build_scene(scene_config)
         self.station = SimStation(FeedingSim(self.scene), self.config.camera_hz)
         self.controller = TeleopController(self.station, self.ik, self._limits)
+        self._checker = StateChecker(self.scene)
+        ticks_per_check = self.station.control_hz / self.config.warnings.check_hz
+        self._ticks_per_check = max(1, round(ticks_per_check))
 
     @property
     def scene_config(self) -> SceneConfig:
@@ -77,14 +107,19 @@ class TeleopSession:
 
     @property
     def recording_s(self) -> float:
-        """Simulated time recorded so far (frozen in review)."""
-        if self._recorder is None:
-            return 0.0
-        return self._recorder.frames_requested / self.station.camera_hz
+        """Simulated time of the frames written so far (frozen in review)."""
+        return self.frames_written / self.station.camera_hz
 
     @property
     def frames_written(self) -> int:
+        if self.review is not None:
+            return self.review.frame_count
         return 0 if self._recorder is None else self._recorder.frames_written
+
+    @property
+    def waiting_for_motion(self) -> bool:
+        """Recording, with nothing written until the spoon first moves."""
+        return self._recorder is not None and self._recorder.waiting_for_motion
 
     @property
     def recorded_frame_rgb(self) -> np.ndarray | None:
@@ -95,8 +130,18 @@ class TeleopSession:
 
     @property
     def recording_path(self) -> Path | None:
-        """The file being written (partial until saved)."""
+        """The file being written (partial until stopped) or reviewed; None when idle."""
+        if self.review is not None:
+            return self.review.path
         return None if self._recorder is None else self._recorder.path
+
+    @property
+    def active_warnings(self) -> list[DataWarning]:
+        """What spoils the episode being recorded now; nothing when not recording."""
+        if self.state is not EpisodeState.RECORDING:
+            return []
+        length = long_episode(self.recording_s, self.config.warnings)
+        return self._warning_log.active() + ([] if length is None else [length])
 
     def reset(self, scene_config: SceneConfig | None = None) -> None:
         """Arm to the start pose, food settled; rebuild the scene when the conditions change.
@@ -110,58 +155,93 @@ class TeleopSession:
             self.controller.sync_to_station()
 
     def tick(self) -> None:
-        """One control tick: the controller steps the station, the recorder samples it."""
+        """One control tick: the controller steps the station, the recorder samples it, and
+        every few ticks the state is checked for what spoils the data."""
         self.controller.tick()
         if self.state is EpisodeState.RECORDING and self._recorder is not None:
             self._recorder.after_tick()
+            ticks = round(self.station.time_s * self.station.control_hz)
+            if ticks % self._ticks_per_check == 0:
+                check = self._checker.check(self.station.sim.data)
+                self._warning_log.add(self.station.time_s, check)
 
     def start(self, scene_config: SceneConfig | None = None) -> Path:
         """Reset the scene and start recording; returns the partial file's path."""
         self.reset(scene_config)
         name = self._episode_name()
+        config = self.config
         self._recorder = EpisodeRecorder(
-            self.station, RecorderConfig(self.config.folder, name, self.config.operator)
+            self.station,
+            RecorderConfig(config.folder, name, config.operator, lead_in_s=config.lead_in_s),
         )
         self._recorder.after_tick()
+        self._warning_log = DataWarningLog(config.warnings)
         self.state = EpisodeState.RECORDING
         self.auto_score = None
         return self._recorder.path
 
     def stop(self) -> float:
-        """Stop sampling and freeze the automatic score of the food state now."""
+        """Stop sampling, freeze the automatic score of the food state now, close the file
+        with it and open it for review."""
         self._require(EpisodeState.RECORDING, "stop")
-        self.auto_score = self.station.ground_truth().success_score
+        assert self._recorder is not None
+        score = self.station.ground_truth().success_score
+        recorder, self._recorder = self._recorder, None
+        path = recorder.finish(Outcome(score))
+        joints_rad = np.array(recorder.joints_written_rad)
+        camera_hz = self.station.camera_hz
+        first_frame_index = recorder.first_frame_index or 0
+        self.review = EpisodeReview(
+            path,
+            score,
+            default_frames_kept(joints_rad, camera_hz, self.config.tail_kept_s),
+            frame_warnings(
+                self._warning_log.warnings(), first_frame_index, len(joints_rad), camera_hz
+            ),
+        )
+        self.auto_score = score
         self.state = EpisodeState.REVIEW
-        return self.auto_score
+        return score
 
     def save(self, score_override: float | None = None) -> Path:
-        """Write the stopped episode with its frozen score and the override, if any."""
+        """Keep the reviewed episode: its frames kept, its frozen score, the override if any.
+        The file is rewritten (`trim_recording`) unless it keeps every frame unchanged."""
         self._require(EpisodeState.REVIEW, "save")
-        assert self._recorder is not None and self.auto_score is not None
-        path = self._recorder.finish(Outcome(self.auto_score, score_override))
-        self._recorder = None
+        review = self.review
+        assert review is not None and self.auto_score is not None
+        review.close()
+        kept = review.kept
+        if kept.count != review.frame_count or score_override is not None:
+            outcome = Outcome(self.auto_score, score_override)
+            trim_recording(review.path, kept.first, kept.last, outcome=outcome)
+        self.review = None
         self.state = EpisodeState.IDLE
-        self.last_saved, self.last_auto_score, self.auto_score = path, self.auto_score, None
-        return path
+        self.last_saved, self.last_auto_score, self.auto_score = review.path, self.auto_score, None
+        return review.path
 
     def discard(self) -> None:
         """Throw away the episode being recorded or reviewed (its file is deleted)."""
-        if self._recorder is None:
+        if self._recorder is not None:
+            self._recorder.discard()
+            self._recorder = None
+        elif self.review is not None:
+            self.review.close()
+            self.review.path.unlink(missing_ok=True)
+            self.review = None
+        else:
             raise RuntimeError("no episode to discard")
-        self._recorder.discard()
-        self._recorder = None
         self.auto_score = None
         self.state = EpisodeState.IDLE
 
     def rerecord(self, scene_config: SceneConfig | None = None) -> Path:
         """Discard the current episode, if any, and start a fresh one."""
-        if self._recorder is not None:
+        if self.state is not EpisodeState.IDLE:
             self.discard()
         return self.start(scene_config)
 
     def close(self) -> None:
         """Discard an unsaved episode and close the station (on shutdown)."""
-        if self._recorder is not None:
+        if self.state is not EpisodeState.IDLE:
             self.discard()
         self.station.close()
 

@@ -1,0 +1,45 @@
+"""Where a joint sequence moves and stands still (`collector.recording.arm_motion`)."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from collector.recording.arm_motion import (
+    ARM_STILL_TOLERANCE_RAD,
+    first_motion_frame,
+    idle_tail_start,
+    moved,
+)
+
+
+def scoop_joints() -> np.ndarray:
+    """10 still frames, 20 moving, then 15 settling by less than the tolerance in all."""
+    still = np.zeros((10, 6))
+    motion = np.linspace(0.0, 0.5, 21)[1:, None] * np.ones(6)
+    settle = 0.5 + 0.4 * ARM_STILL_TOLERANCE_RAD * np.exp(-np.arange(1, 16))[:, None] * np.ones(6)
+    return np.vstack([still, motion, settle])
+
+
+def test_the_still_start_ends_at_the_first_frame_past_the_tolerance() -> None:
+    joints = scoop_joints()
+    assert first_motion_frame(joints) == 10
+    creeping = np.zeros((20, 6))
+    creeping[:, 2] = np.arange(20) * 0.4 * ARM_STILL_TOLERANCE_RAD  # passes it at frame 3
+    assert first_motion_frame(creeping) == 3
+    assert first_motion_frame(np.zeros((5, 6))) is None
+    assert first_motion_frame(np.zeros((0, 6))) is None
+
+
+def test_the_idle_tail_is_what_stays_near_the_last_frame() -> None:
+    joints = scoop_joints()
+    assert idle_tail_start(joints) == 29  # the last moving frame reaches the rest pose
+    assert idle_tail_start(np.zeros((5, 6))) == 0
+    moving_to_the_end = np.linspace(0, 1, 8)[:, None] * np.ones(6)
+    assert idle_tail_start(moving_to_the_end) == 7
+
+
+def test_moved_compares_every_joint_with_the_tolerance() -> None:
+    reference = np.zeros(6)
+    just_within = np.array([0, 0, 0, 0, ARM_STILL_TOLERANCE_RAD, 0])
+    assert not moved(just_within, reference)
+    assert moved(-1.5 * just_within, reference)
