@@ -148,20 +148,21 @@ def build_gui(
         score = gui.add_dropdown(
             f"Score [{score_keys}]", tuple(SCORE_CHOICES), initial_value="auto"
         )
-    # Below the episode buttons: the status gains and loses lines (the real-time warning, a
-    # message), and above them it moved Stop under the pointer while Discard took its place.
-    status = gui.add_markdown("")
-    conditions = scene.conditions
+    # Above the status, for the same reason as the episode buttons; it appears at a stop.
     with gui.add_folder("Review: trim before saving", visible=False) as review:
         review_image = gui.add_image(camera_rgb, label="Episode frame", format="jpeg")
         review_frame = gui.add_slider("Frame", min=0, max=1, step=1, initial_value=0)
-        review_text = gui.add_markdown("")
         for action, label in (
             (Action.TRIM_START, "Start here"),
             (Action.TRIM_END, "End here"),
             (Action.TRIM_DEFAULT, "Default trim"),
         ):
             buttons[action] = gui.add_button(label)
+        review_text = gui.add_markdown("")
+    # Below the episode buttons: the status gains and loses lines (the real-time warning, a
+    # message), and above them it moved Stop under the pointer while Discard took its place.
+    status = gui.add_markdown("")
+    conditions = scene.conditions
     with gui.add_folder("Scene"):
         bowl = gui.add_dropdown("Bowl", tuple(conditions.bowls), initial_value=scene.bowl)
         food = gui.add_dropdown("Food", tuple(conditions.foods), initial_value=scene.food)

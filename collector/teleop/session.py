@@ -186,6 +186,7 @@ class TeleopSession:
         self._require(EpisodeState.RECORDING, "stop")
         assert self._recorder is not None
         score = self.station.ground_truth().success_score
+        self._warning_log.add(self.station.time_s, self._checker.check(self.station.sim.data))
         recorder, self._recorder = self._recorder, None
         path = recorder.finish(Outcome(score))
         joints_rad = np.array(recorder.joints_written_rad)

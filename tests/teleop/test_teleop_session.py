@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 
 from collector.recording import contract
+from collector.recording.arm_motion import ARM_STILL_TOLERANCE_RAD
 from collector.recording.catalog import list_recordings
 from collector.recording.metadata import FrameRange, RecoveryInfo
 from collector.recording.reader import open_recording
@@ -17,7 +18,8 @@ from collector.recording.writer import EpisodeWriter
 from collector.sim.condition_file import load_conditions
 from collector.sim.scene_config import SceneConfig
 from collector.teleop.cli import main
-from collector.teleop.gui import Action, catalog_markdown, status_markdown
+from collector.teleop.data_warnings import WarningKind
+from collector.teleop.gui import Action, catalog_html, review_markdown, status_markdown
 from collector.teleop.server import TeleopServer, TeleopServerConfig
 from collector.teleop.session import EpisodeState, SessionConfig, TeleopSession
 from tests.conditions_helpers import EXAMPLE_CONDITIONS_FILE
@@ -25,6 +27,7 @@ from tests.recording_helpers import gradient_rgb, ground_truth, writer_config
 from tests.teleop_browser_helpers import wait_for
 
 SCENE = SceneConfig(food_pieces=10)
+WRIST_IN_FRONT_OF_THE_BOWL_RAD = (-1.75, -0.8, 1.2, -1.5, -1.5708, 0.0)  # seen from the camera
 
 
 @pytest.fixture
@@ -39,6 +42,11 @@ def record_ticks(session: TeleopSession, ticks: int) -> None:
         session.tick()
 
 
+def idle_ticks(session: TeleopSession, ticks: int) -> None:
+    for _ in range(ticks):
+        session.tick()
+
+
 def test_start_stop_save_writes_a_valid_scored_episode(session: TeleopSession) -> None:
     partial = session.start()
     assert session.state is EpisodeState.RECORDING and partial.exists()
@@ -47,16 +55,97 @@ def test_start_stop_save_writes_a_valid_scored_episode(session: TeleopSession) -
     assert shown is not None and shown.shape == (240, 320, 3) and shown.std() > 10
     score = session.stop()
     assert session.recorded_frame_rgb is None
+    review = session.review
+    assert review is not None and review.frame_count == 31  # one every two 60 Hz ticks for 1 s
     record_ticks(session, 30)  # the arm may move on in review; nothing more is recorded
+    review.keep(0, 30)
     path = session.save(score_override=0.7)
     assert session.state is EpisodeState.IDLE and not partial.exists()
     assert verify_recording(path).ok
     with open_recording(path) as recording:
-        assert len(recording) == 31  # frame 0 and one every two 60 Hz ticks for 1 s
+        assert len(recording) == 31
         assert recording.metadata.outcome.score == score
         assert recording.metadata.outcome.score_override == 0.7
         tip_drop_m = recording.tip_pose(0).position_m[2] - recording.tip_pose(30).position_m[2]
         assert tip_drop_m > 0.03
+
+
+def test_the_episode_starts_when_the_spoon_first_moves(session: TeleopSession) -> None:
+    partial = session.start()
+    idle_ticks(session, 90)  # 1.5 s of the operator reaching for the mouse
+    assert partial.exists() and session.frames_written == 0 and session.waiting_for_motion
+    start_rad = session.station.joint_positions_rad
+    record_ticks(session, 30)
+    assert not session.waiting_for_motion
+    session.stop()
+    with open_recording(session.review.path) as recording:
+        joints = np.array([recording.joints(index) for index in range(len(recording))])
+    lead_in_frames = round(contract.STILL_START_S * contract.DEFAULT_CAMERA_HZ)
+    still = np.abs(joints - start_rad).max(axis=1) <= ARM_STILL_TOLERANCE_RAD
+    assert still[:lead_in_frames].all() and not still[lead_in_frames]
+    assert verify_recording(session.review.path).ok
+    session.discard()
+    assert list(session.config.folder.iterdir()) == []
+
+
+def test_review_trims_the_idle_tail_and_keeps_exact_30_hz(session: TeleopSession) -> None:
+    session.start()
+    record_ticks(session, 40)  # the 5 cm move and the servos settling
+    idle_ticks(session, 180)  # 3 s of the arm held after the demonstration
+    session.stop()
+    review = session.review
+    assert review is not None and review.frame_count == 111
+    tail_frames = round(session.config.tail_kept_s * contract.DEFAULT_CAMERA_HZ)
+    assert review.kept == review.default and review.default.first == 0
+    assert review.default.last < review.frame_count - 60  # most of the 3 s hold removed
+    with open_recording(review.path) as recording:
+        joints = np.array([recording.joints(index) for index in range(len(recording))])
+        kept_jpegs = [recording.frame_jpeg(index) for index in range(review.default.last + 1)]
+    settled_from = review.default.last - tail_frames
+    assert np.abs(joints[settled_from:] - joints[-1]).max() <= ARM_STILL_TOLERANCE_RAD
+    assert np.abs(joints[settled_from - 1] - joints[-1]).max() > ARM_STILL_TOLERANCE_RAD
+    path = session.save()
+    assert verify_recording(path).ok
+    with open_recording(path) as saved:
+        assert len(saved) == review.default.count
+        times_ns = np.array([saved.timestamp_ns(index) for index in range(len(saved))])
+        expected_ns = [round(index * 1e9 / 30) for index in range(len(saved))]
+        np.testing.assert_array_equal(times_ns - times_ns[0], expected_ns)
+        assert [saved.frame_jpeg(index) for index in range(len(saved))] == kept_jpegs
+        assert saved.metadata.outcome.score == session.last_auto_score
+
+
+def test_review_refuses_too_few_frames_in_one_line(session: TeleopSession) -> None:
+    session.start()
+    record_ticks(session, 40)
+    session.stop()
+    review = session.review
+    with pytest.raises(ValueError) as refused:
+        review.keep(10, 10 + contract.MIN_EPISODE_FRAMES - 2)
+    message = str(refused.value)
+    assert "\n" not in message and review.path.name in message
+    assert f"a recording keeps at least {contract.MIN_EPISODE_FRAMES}" in message
+    assert review.kept == review.default and session.state is EpisodeState.REVIEW
+    review.keep(2, 1 + contract.MIN_EPISODE_FRAMES)
+    with open_recording(session.save()) as saved:
+        assert len(saved) == contract.MIN_EPISODE_FRAMES and saved.frame_number(0) == 2
+
+
+def test_hiding_the_bowl_while_recording_warns_then_and_in_review(
+    session: TeleopSession,
+) -> None:
+    session.start()
+    record_ticks(session, 4)
+    session.controller.set_joint_goal(np.array(WRIST_IN_FRONT_OF_THE_BOWL_RAD))
+    idle_ticks(session, 90)
+    assert WarningKind.BOWL_HIDDEN in [warning.kind for warning in session.active_warnings]
+    session.stop()
+    assert session.active_warnings == []
+    [hidden] = [w for w in session.review.warnings if w.warning.kind is WarningKind.BOWL_HIDDEN]
+    assert 0 < hidden.first_frame < hidden.last_frame == session.review.frame_count - 1
+    review_text = review_markdown(session.review, session.config.warnings, None)
+    assert f"bowl hidden from the camera, frames {hidden.first_frame}-" in review_text
+    session.discard()
 
 
 def test_discard_and_rerecord_leave_only_the_kept_episode(session: TeleopSession) -> None:
@@ -98,17 +187,27 @@ def test_starting_resets_the_arm_to_the_start_pose(session: TeleopSession) -> No
 
 def test_status_and_catalog_texts(session: TeleopSession) -> None:
     session.start()
-    record_ticks(session, 4)
+    record_ticks(session, 20)
     session.stop()
-    session.save()
-    catalog = catalog_markdown(list_recordings(session.config.folder))
-    assert "**1 episodes**" in catalog and "| TG | granular | P1 | 1 |" in catalog
-    listing = list_recordings(session.config.folder)[0]
+    session.save(score_override=1.0)
+    [listing] = list_recordings(session.config.folder)
+    catalog = catalog_html([listing])
+    assert "<b>1 episode</b>" in catalog
+    assert "<td>TG / granular / P1</td>" in catalog and f"<td>{listing.duration_s:.1f} s</td>"
+    assert f"<td>1 (automatic {listing.outcome.score:g})</td>" in catalog
+    hostile = dataclasses.replace(listing, path=listing.path.with_name("<img src=x>_*a*.mcap"))
+    shown = catalog_html([hostile, listing])
+    assert "<b>2 episodes</b>" in shown and "<img" not in shown and "&#95;&#42;a&#42;" in shown
+    assert 'style="overflow-wrap:anywhere"' in shown  # long names wrap, never clipped
     lost = RecoveryInfo("ep.partial.mcap", "2026-12-16T00:00:00Z", (FrameRange(140, 146),))
-    recovered = catalog_markdown([dataclasses.replace(listing, recovery=lost)])
-    assert f"- {listing.path.name}: recovered, 7 frames lost (140-146)" in recovered
+    recovered = catalog_html([dataclasses.replace(listing, recovery=lost)])
+    assert "recovered, 7 frames lost (140-146)</li>" in recovered
     assert "Falling behind" in status_markdown("recording", 1.0, 30, 0.5, None, "")
     assert "Falling behind" not in status_markdown("recording", 1.0, 30, 1.0, None, "")
+    overridden = status_markdown("review", 1.0, 30, 1.0, 1.0, "", score_override=0.7)
+    assert "**Score:** override 0.7 (automatic 1)" in overridden
+    waiting = status_markdown("recording", 0.0, 0, 1.0, None, "", waiting_for_motion=True)
+    assert "**Episode:** recording (waiting for the spoon to move)" in waiting
 
 
 def test_cli_refuses_a_remote_host_without_the_flag(capsys: pytest.CaptureFixture) -> None:
@@ -182,7 +281,7 @@ def test_server_recovers_partial_files_on_start(tmp_path: Path) -> None:
         assert result.recording_path == contract.recording_path(folder, "crashed")
         assert result.frames_recovered > 0
         assert verify_recording(result.recording_path).ok
-        assert "**1 episodes**" in server.gui.catalog.content
+        assert "<b>1 episode</b>" in server.gui.catalog.content
     finally:
         server.close()
 
@@ -208,8 +307,12 @@ def test_server_applies_page_actions_between_ticks(tmp_path: Path) -> None:
         assert server.session.scene_config.bowl == "soup_bowl"
         assert set(server.session.scene.distractor_xy_m) == {"apple", "jelly_jar"}
         server.request(Action.TOGGLE_RECORDING)
-        wait_for(lambda: server.session.frames_written >= 5, "frames to be recorded")
+        # The arm stays still: the frames wait for it to move, and stopping keeps the last
+        # STILL_START_S of them.
+        wait_for(lambda: server.session.station.time_s > 1.0, "a second of recording")
+        assert server.session.waiting_for_motion
         server.request(Action.SCORE_1)
+        wait_for(lambda: "override 1" in server.gui.status.content, "the override in the status")
         server.request(Action.TOGGLE_RECORDING)
         server.request(Action.TOGGLE_RECORDING)  # refused in review: save or discard first
         server.request(Action.SAVE)
@@ -217,13 +320,14 @@ def test_server_applies_page_actions_between_ticks(tmp_path: Path) -> None:
         with open_recording(server.session.last_saved) as recording:
             recorded = recording.scene_config
             assert recording.metadata.outcome.score_override == 1.0
+            assert len(recording) == round(contract.STILL_START_S * contract.DEFAULT_CAMERA_HZ) + 1
         assert (recorded["bowl"], recorded["distractor_set"]) == ("soup_bowl", "breakfast")
         [bowl_spec] = recorded["conditions"]["bowls"].values()  # the lab's bowl, in full
         assert (bowl_spec["top_radius_m"], bowl_spec["depth_m"]) == (0.08, 0.05)
         assert recorded["conditions"]["positions_m"] == {"near_left": [-0.20, 0.45]}
         placed_offset_m = np.array(recorded["placed_bowl_xy_m"]) - (-0.20, 0.45)
         assert np.abs(placed_offset_m).max() <= recorded["jitter_m"]
-        assert "| soup_bowl | granular | near_left | 1 |" in server.gui.catalog.content
+        assert "<td>soup_bowl / granular / near_left</td>" in server.gui.catalog.content
         assert server.session.state is EpisodeState.IDLE
     finally:
         server.close()
