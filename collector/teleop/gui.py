@@ -112,8 +112,10 @@ class TeleopGui:
         return SCORE_CHOICES[self.score.value]
 
     def show_review(self, review: EpisodeReview | None) -> None:
-        """Show the review of `review`'s episode from its first frame kept; hide it on None."""
+        """Show the review of `review`'s episode from its first frame kept, in place of the
+        live camera (one image, the review's buttons in view); hide it on None."""
         self.review.visible = review is not None
+        self.camera.visible = review is None
         if review is None:
             return
         self.review_frame.max = max(review.frame_count - 1, 1)
