@@ -19,11 +19,17 @@ from collector.sim.condition_file import load_conditions
 from collector.sim.scene_config import SceneConfig
 from collector.teleop.cli import main
 from collector.teleop.data_warnings import WarningKind
-from collector.teleop.gui import Action, catalog_html, review_markdown, status_markdown
+from collector.teleop.gui import (
+    Action,
+    catalog_html,
+    review_markdown,
+    status_markdown,
+    wrapping_html,
+)
 from collector.teleop.server import TeleopServer, TeleopServerConfig
 from collector.teleop.session import EpisodeState, SessionConfig, TeleopSession
 from tests.conditions_helpers import EXAMPLE_CONDITIONS_FILE
-from tests.recording_helpers import gradient_rgb, ground_truth, writer_config
+from tests.recording_helpers import gradient_rgb, ground_truth, write_episode, writer_config
 from tests.teleop_browser_helpers import wait_for
 
 SCENE = SceneConfig(food_pieces=10)
@@ -329,5 +335,31 @@ def test_server_applies_page_actions_between_ticks(tmp_path: Path) -> None:
         assert np.abs(placed_offset_m).max() <= recorded["jitter_m"]
         assert "<td>soup_bowl / granular / near_left</td>" in server.gui.catalog.content
         assert server.session.state is EpisodeState.IDLE
+    finally:
+        server.close()
+
+
+def test_the_page_deletes_only_an_episode_of_its_list(tmp_path: Path) -> None:
+    folder, outside = tmp_path / "recordings", tmp_path / "elsewhere"
+    for name in ("kept", "other"):
+        write_episode(folder, name, range(8))
+    stranger = write_episode(outside, "outside", range(8))
+    config = TeleopServerConfig(session=SessionConfig(folder=folder), scene=SCENE, port=0)
+    server = TeleopServer(config)
+    server.start()
+    try:
+        assert server.gui.delete_choice.options == ("kept.mcap", "other.mcap")
+        partial = contract.partial_path(folder, "live")
+        partial.write_bytes(b"")
+        for name in ("../elsewhere/outside.mcap", str(stranger), partial.name, "none.mcap"):
+            server.request_delete(name)
+            refusal = wrapping_html(f"{name}: not a recording of {folder} that can be deleted")
+            wait_for(lambda refusal=refusal: refusal in server.gui.status.content, refusal)
+        assert stranger.exists() and partial.exists()
+        server.request_delete("other.mcap")
+        wait_for(lambda: not (folder / "other.mcap").exists(), "other.mcap to be deleted")
+        wait_for(lambda: "<b>1 episode</b>" in server.gui.catalog.content, "the list")
+        assert server.gui.delete_choice.options == ("kept.mcap",)
+        assert (folder / "kept.mcap").exists()
     finally:
         server.close()
