@@ -398,7 +398,10 @@ class TeleopServer:
 
     def _update_camera(self) -> None:
         """Show the camera: while recording, the recorder's own newest frame (no second
-        render); otherwise a frame rendered for the view."""
+        render); in review nothing (the review's frame takes its place); otherwise a frame
+        rendered for the view."""
+        if self.session.review is not None:
+            return
         recorded = self.session.recorded_frame_rgb
         if recorded is not None:
             self.gui.camera.image = recorded
