@@ -24,7 +24,7 @@ from collector.teleop.server import TeleopServer, TeleopServerConfig
 from collector.teleop.session import SessionConfig
 from tests.teleop_browser_helpers import (
     chromium_page,
-    drag_gizmo_x_arrow,
+    drag_move_arrow,
     open_teleop_page,
     wait_for,
 )
@@ -43,7 +43,7 @@ def main() -> None:
                 open_teleop_page(page, server)
                 for drag in range(arguments.drags):
                     before = server.latency.drag_count
-                    drag_gizmo_x_arrow(page, server, 0.06 if drag % 2 == 0 else -0.06)
+                    drag_move_arrow(page, server, 0, 0.06 if drag % 2 == 0 else -0.06)
                     wait_for(lambda n=before: server.latency.drag_count > n, "gizmo updates")
         finally:
             server.close()

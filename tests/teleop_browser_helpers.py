@@ -1,4 +1,4 @@
-"""Driving the teleop page in headless Debian chromium: launch it, find and drag the gizmo.
+"""Driving the teleop page in headless Debian chromium: launch it, find and drag the handles.
 
 Shared by the browser test and the drag-latency benchmark.
 """
@@ -14,6 +14,7 @@ from pathlib import Path
 import numpy as np
 from playwright.sync_api import Page
 
+from collector.teleop.handles import Handle, ring_base_rotation
 from collector.teleop.limits import quat_to_rotation
 from collector.teleop.server import TeleopServer
 from tests.chromium import chromium_context
@@ -58,14 +59,42 @@ def screen_point(server: TeleopServer, world_m: np.ndarray) -> tuple[float, floa
     )
 
 
-def drag_gizmo_x_arrow(page: Page, server: TeleopServer, distance_m: float) -> None:
-    """Press on the gizmo's x arrow and drag it `distance_m` along that axis, in 4 moves."""
-    pos_m, rot = server.session.controller.goal_pose
-    grab_m = pos_m + 0.75 * server.config.gizmo_scale_m * rot[:, 0]
-    start = np.array(screen_point(server, grab_m))
-    end = np.array(screen_point(server, grab_m + distance_m * rot[:, 0]))
-    page.mouse.move(*start)
+def handle_length_m(server: TeleopServer, point_m: np.ndarray) -> float:
+    """How long the page draws the handles (`size_px` on screen) at `point_m`: drei's fixed-size
+    `PivotControls` scale to that many pixels at the handle's depth."""
+    camera = next(iter(server.server.get_clients().values())).camera
+    depth_m = float((quat_to_rotation(camera.wxyz).T @ (point_m - camera.position))[2])
+    focal_px = camera.image_height / 2 / np.tan(camera.fov / 2)
+    return server.config.handles.size_px * depth_m / focal_px
+
+
+def drag_screen_path(page: Page, points_px: list[np.ndarray]) -> None:
+    """Press at the first point, move through the others, release at the last."""
+    page.mouse.move(*points_px[0])
     page.mouse.down()
-    for fraction in (0.25, 0.5, 0.75, 1.0):
-        page.mouse.move(*(start + (end - start) * fraction))
+    for point in points_px[1:]:
+        page.mouse.move(*point)
     page.mouse.up()
+
+
+def drag_move_arrow(page: Page, server: TeleopServer, axis: int, distance_m: float) -> None:
+    """Press on a move arrow (0, 1, 2: red +x, green +y, blue +z, at the handle point above
+    the cup) and drag it `distance_m` along that table axis, in 4 moves."""
+    pos_m, _ = server.session.controller.goal_pose
+    anchor_m = pos_m + np.asarray(server.config.handles.offset_m)
+    direction = np.eye(3)[axis]
+    grab_m = anchor_m + 0.6 * handle_length_m(server, anchor_m) * direction
+    start = np.array(screen_point(server, grab_m))
+    end = np.array(screen_point(server, grab_m + distance_m * direction))
+    drag_screen_path(page, [start + (end - start) * f for f in (0.0, 0.25, 0.5, 0.75, 1.0)])
+
+
+def drag_tilt_arc(page: Page, server: TeleopServer, tip_down_rad: float) -> None:
+    """Press on the tilt arc around the cup at its middle and turn it by `tip_down_rad`
+    (positive: tip down), in 4 moves along the arc."""
+    pos_m, rot = server.session.controller.goal_pose
+    base = ring_base_rotation(Handle.TILT, rot)  # its x axis is minus the lateral axis
+    radius_m = 0.65 * handle_length_m(server, pos_m)
+    angles = np.pi / 4 + tip_down_rad * np.linspace(0.0, 1.0, 5)
+    points = [pos_m + radius_m * (np.cos(a) * base[:, 1] + np.sin(a) * base[:, 2]) for a in angles]
+    drag_screen_path(page, [np.array(screen_point(server, point)) for point in points])

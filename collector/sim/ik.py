@@ -1,4 +1,12 @@
-"""Inverse kinematics of the spoon: a cup pose in, the next joint targets out (mink)."""
+"""Inverse kinematics of the spoon: a cup pose in, the next joint targets out (mink).
+
+The UR arm reaches most poses in eight ways (shoulder left or right, elbow up or down, wrist
+flipped or not); one branch meets another only at a singularity, where the arm's Jacobian
+loses rank. A differential IK never jumps between branches, but a target that another branch
+would reach drives it into a singularity, where the joints swing fast for little motion of
+the spoon (the wrist flips). `SpoonIK.branch_change` names the singularity a step enters, so
+a caller can hold the arm on its branch instead.
+"""
 
 from __future__ import annotations
 
@@ -29,11 +37,48 @@ class IKConfig:
     max_joint_speed_rad_s: float = 2.0
 
 
+@dataclass(frozen=True)
+class BranchMargins:
+    """How near each singularity the arm may come. The scripted scoops keep the wrist point
+    over 0.3 m from the shoulder axis and both sines above 0.7, everywhere on the table."""
+
+    shoulder_m: float = 0.06  # wrist point from the plane of the shoulder axes
+    elbow: float = 0.15  # |sin| of the elbow angle: about 9° from a straight arm
+    wrist: float = 0.20  # |sin| of wrist 2: about 12° from wrist 1 and 3 aligned
+
+
+@dataclass(frozen=True)
+class ArmBranch:
+    """Signed distances of a joint vector from the UR arm's three singularities; their signs
+    name its IK branch. The arm's Jacobian determinant is their product times the lengths of
+    the upper arm and the forearm."""
+
+    shoulder_m: float
+    elbow: float  # sin of the elbow angle
+    wrist: float  # sin of wrist 2
+
+    def distances(self) -> tuple[float, float, float]:
+        return self.shoulder_m, self.elbow, self.wrist
+
+
+BRANCH_REASONS = (  # what nearing each singularity means for the operator, in distances order
+    "the wrist would pass over the shoulder axis; move the cup away from the base",
+    "the arm would straighten; move the cup closer",
+    "the wrist would flip; tilt or turn the cup back",
+)
+
+
 class SpoonIK:
     """Differential IK over the arm model, joints limited in range and speed."""
 
-    def __init__(self, robot_mjcf: Path | None = None, config: IKConfig | None = None) -> None:
+    def __init__(
+        self,
+        robot_mjcf: Path | None = None,
+        config: IKConfig | None = None,
+        margins: BranchMargins | None = None,
+    ) -> None:
         self.config = config or IKConfig()
+        self.margins = margins or BranchMargins()
         self.model = build_arm_model(robot_mjcf)
         self._configuration = mink.Configuration(self.model)
         self._frame_task = mink.FrameTask(
@@ -48,6 +93,10 @@ class SpoonIK:
         speeds = {name: self.config.max_joint_speed_rad_s for name in JOINT_NAMES}
         self._limits = [mink.ConfigurationLimit(self.model), mink.VelocityLimit(self.model, speeds)]
         self._site_id = self.model.site(self.config.frame_site).id
+        # Link lengths of Menagerie's UR model, in the bodies' offsets along their z axes.
+        self._upper_arm_m = float(self.model.body("forearm_link").pos[2])
+        self._forearm_m = float(self.model.body("wrist_1_link").pos[2])
+        self._wrist_2_m = float(self.model.body("wrist_3_link").pos[2])
 
     def solve(
         self,
@@ -87,3 +136,28 @@ class SpoonIK:
         return data.site_xpos[self._site_id].copy(), data.site_xmat[self._site_id].reshape(
             3, 3
         ).copy()
+
+    def branch(self, q_rad: np.ndarray) -> ArmBranch:
+        """Where `q_rad` is relative to the shoulder, elbow and wrist singularities."""
+        q = np.asarray(q_rad, dtype=float)
+        lift, elbow, wrist_1, wrist_2 = q[1], q[2], q[3], q[4]
+        shoulder_m = (
+            -self._upper_arm_m * np.cos(lift)
+            - self._forearm_m * np.cos(lift + elbow)
+            + self._wrist_2_m * np.sin(lift + elbow + wrist_1)
+        )
+        return ArmBranch(float(shoulder_m), float(np.sin(elbow)), float(np.sin(wrist_2)))
+
+    def branch_change(self, q_from_rad: np.ndarray, q_to_rad: np.ndarray) -> str | None:
+        """What a step from `q_from_rad` to `q_to_rad` would do wrong, or None: cross into
+        another IK branch, or come nearer a singularity than the margins allow. A step that
+        moves away from a singularity is always fine, even inside a margin."""
+        margins = (self.margins.shoulder_m, self.margins.elbow, self.margins.wrist)
+        before = self.branch(q_from_rad).distances()
+        after = self.branch(q_to_rad).distances()
+        for reason, margin, start, end in zip(BRANCH_REASONS, margins, before, after, strict=True):
+            crossed = start * end < 0.0
+            nearer = abs(end) < margin and abs(end) < abs(start)
+            if crossed or nearer:
+                return reason
+        return None

@@ -1,9 +1,15 @@
 """`TeleopController`: the operator's goal pose in, one physics control tick out.
 
 Each tick the commanded cup pose moves towards the (clamped) goal at bounded speed
-(`teleop_limits`), `SpoonIK` turns it into joint targets no faster than its joint speed
-limit, and the station's `step` drives the position servos towards them, so the spoon
-pushes and lifts food as a real arm would. A joint goal (the fine-adjustment sliders) takes over
+(`collector.teleop.limits`), kept out of the bowl's wall (moved onto its surface: at most one
+step more where the wall meets the plane above the rim), `SpoonIK` turns it into joint
+targets no faster than its joint speed limit, and the station's `step` drives the position
+servos towards them, so the spoon pushes and lifts food as a real arm would.
+
+A step that would take the arm into another IK branch (through a singularity: the wrist
+flipping, the arm straightening) is not taken: the arm holds, the command and the goal
+become the pose it holds (its joint targets' forward kinematics), and `hold_reason` says why
+until a later goal moves it again. A joint goal (the fine-adjustment sliders) takes over
 until the next pose goal: the joints then move straight to it, speed-limited, and the
 commanded pose follows them by forward kinematics.
 """
@@ -14,19 +20,37 @@ import numpy as np
 
 from collector.sim.ik import SpoonIK
 from collector.station import Station
-from collector.teleop.limits import WorkspaceLimits, clamp_position, step_towards
+from collector.teleop.cup_frame import cup_angles
+from collector.teleop.limits import (
+    BowlKeepOut,
+    WorkspaceLimits,
+    angles_violation,
+    clamp_position,
+    clamp_rotation,
+    position_violation,
+    step_towards,
+)
+
+_MOVED_M = 1e-6  # a command step at least this long (or turn, in rad) ends a hold
+_MOVED_RAD = 1e-6
 
 
 class TeleopController:
     """Drives `station` towards the operator's goal: a cup-centre pose or a joint vector.
-    `ik` is the station's arm: its MuJoCo model gives the joint range and the kinematics."""
+    `ik` is the station's arm: its MuJoCo model gives the joint range and the kinematics;
+    `bowl`, when given, keeps the cup out of the bowl's wall and floor."""
 
     def __init__(
-        self, station: Station, ik: SpoonIK, limits: WorkspaceLimits | None = None
+        self,
+        station: Station,
+        ik: SpoonIK,
+        limits: WorkspaceLimits | None = None,
+        bowl: BowlKeepOut | None = None,
     ) -> None:
         self.station = station
         self.ik = ik
         self.limits = limits or WorkspaceLimits()
+        self.bowl = bowl
         self.sync_to_station()
 
     def sync_to_station(self) -> None:
@@ -35,6 +59,7 @@ class TeleopController:
         self._command_pos_m, self._command_rot = self.ik.site_pose(self.station.joint_targets_rad)
         self._goal_pos_m, self._goal_rot = self._command_pos_m.copy(), self._command_rot.copy()
         self._joint_goal_rad: np.ndarray | None = None
+        self._hold_reason: str | None = None
 
     @property
     def goal_pose(self) -> tuple[np.ndarray, np.ndarray]:
@@ -51,33 +76,46 @@ class TeleopController:
         """Whether a joint goal (the sliders) drives the arm instead of a pose goal."""
         return self._joint_goal_rad is not None
 
+    @property
+    def hold_reason(self) -> str | None:
+        """Why the arm holds short of the last goal (another IK branch), or None."""
+        return self._hold_reason
+
     def set_goal_pose(self, pos_m: np.ndarray, rot: np.ndarray) -> np.ndarray:
         """Aim at a cup-centre pose; returns the goal position after clamping."""
-        self._goal_pos_m = clamp_position(pos_m, self.limits)
-        self._goal_rot = np.asarray(rot, dtype=float).copy()
+        goal_rot = clamp_rotation(rot, self.limits)
+        goal_pos_m = clamp_position(pos_m, self.limits)
+        if self.bowl is not None:
+            pitch_rad = cup_angles(goal_rot).pitch_rad
+            goal_pos_m = self.bowl.clamp(goal_pos_m, self._command_pos_m, pitch_rad)
+        self._goal_pos_m, self._goal_rot = goal_pos_m, goal_rot
         self._joint_goal_rad = None
         return self._goal_pos_m.copy()
+
+    def limit_broken(self, pos_m: np.ndarray, rot: np.ndarray) -> str | None:
+        """The limit a goal pose breaks (moving there from the goal now), in words, or None
+        when `set_goal_pose` would take it as it is."""
+        angles = cup_angles(rot)
+        broken = position_violation(pos_m, self.limits) or angles_violation(
+            angles, cup_angles(self._goal_rot), self.limits
+        )
+        if broken is None and self.bowl is not None:
+            broken = self.bowl.violation(pos_m, self._command_pos_m, angles.pitch_rad)
+        return broken
 
     def set_joint_goal(self, q_rad: np.ndarray) -> None:
         """Aim at a joint vector (JOINT_NAMES order); clipped to the arm's joint range."""
         model = self.ik.model
         low, high = model.jnt_range[: model.nq, 0], model.jnt_range[: model.nq, 1]
         self._joint_goal_rad = np.clip(np.asarray(q_rad, dtype=float), low, high)
+        self._hold_reason = None
 
     def tick(self) -> np.ndarray:
         """Step the station one control tick towards the goal; returns the joint targets."""
         dt_s = 1.0 / self.station.control_hz
         q_previous = self.station.joint_targets_rad
         if self._joint_goal_rad is None:
-            self._command_pos_m, self._command_rot = step_towards(
-                self._command_pos_m,
-                self._command_rot,
-                self._goal_pos_m,
-                self._goal_rot,
-                dt_s,
-                self.limits,
-            )
-            q_target = self.ik.solve(q_previous, self._command_pos_m, self._command_rot, dt_s)
+            q_target = self._pose_step(q_previous, dt_s)
         else:
             max_step_rad = self.ik.config.max_joint_speed_rad_s * dt_s
             q_target = q_previous + np.clip(
@@ -86,4 +124,32 @@ class TeleopController:
             self._command_pos_m, self._command_rot = self.ik.site_pose(q_target)
             self._goal_pos_m, self._goal_rot = self._command_pos_m, self._command_rot
         self.station.step(q_target)
+        return q_target
+
+    def _pose_step(self, q_previous: np.ndarray, dt_s: float) -> np.ndarray:
+        """The joint targets one step of the command towards the goal, or `q_previous` when
+        that step would leave the arm's IK branch (the arm then holds)."""
+        next_pos_m, next_rot = step_towards(
+            self._command_pos_m,
+            self._command_rot,
+            self._goal_pos_m,
+            self._goal_rot,
+            dt_s,
+            self.limits,
+        )
+        if self.bowl is not None:
+            pitch_rad = cup_angles(next_rot).pitch_rad
+            next_pos_m = self.bowl.clamp(next_pos_m, self._command_pos_m, pitch_rad)
+        q_target = self.ik.solve(q_previous, next_pos_m, next_rot, dt_s)
+        reason = self.ik.branch_change(q_previous, q_target)
+        if reason is not None:  # hold where the arm is, which it reaches on its branch
+            self._hold_reason = reason
+            self._command_pos_m, self._command_rot = self.ik.site_pose(q_previous)
+            self._goal_pos_m, self._goal_rot = self._command_pos_m.copy(), self._command_rot.copy()
+            return q_previous
+        moved_m = float(np.linalg.norm(next_pos_m - self._command_pos_m))
+        turned_rad = float(np.linalg.norm(next_rot - self._command_rot))
+        if moved_m > _MOVED_M or turned_rad > _MOVED_RAD:
+            self._hold_reason = None
+        self._command_pos_m, self._command_rot = next_pos_m, next_rot
         return q_target

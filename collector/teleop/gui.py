@@ -1,4 +1,5 @@
-"""The controls of the teleop page: scene conditions, episode buttons, shortcuts, status.
+"""The controls of the teleop page: scene conditions, episode buttons, shortcuts, status,
+and the teaching controls (`collector.teleop.teach_panel`).
 
 Every button has a keyboard shortcut (a viser command, also listed in the command palette)
 and both put the same `Action` on the server's queue. The text panels are plain functions
@@ -20,6 +21,9 @@ from collector.recording.catalog import RecordingListing
 from collector.recording.contract import JOINT_NAMES
 from collector.recording.recovery import RecoveryResult
 from collector.sim.scene_config import SceneConfig
+from collector.teleop.jog import Jog
+from collector.teleop.limits import WorkspaceLimits
+from collector.teleop.teach_panel import TeachPanel, add_teach_panel
 
 
 class Action(enum.Enum):
@@ -80,6 +84,7 @@ class TeleopGui:
     camera: viser.GuiImageHandle
     joints: list[viser.GuiSliderHandle]
     catalog: viser.GuiMarkdownHandle
+    teach: TeachPanel
 
     def scene_config(self, base: SceneConfig) -> SceneConfig:
         """`base` with the conditions chosen on the page; the names are entries of
@@ -104,10 +109,11 @@ def build_gui(
     scene: SceneConfig,
     joint_range_rad: np.ndarray,
     camera_rgb: np.ndarray,
-    on_action: Callable[[Action], None],
+    limits: WorkspaceLimits,
+    on_action: Callable[[Action | Jog], None],
 ) -> TeleopGui:
-    """Add the controls to `server`'s page; every control calls `on_action`. The scene
-    dropdowns list the names of `scene.conditions`."""
+    """Add the controls to `server`'s page; every button and key calls `on_action`. The
+    scene dropdowns list the names of `scene.conditions`; `limits` bound the tilt."""
     gui = server.gui
     buttons: dict[Action, viser.GuiButtonHandle] = {}
     camera = gui.add_image(camera_rgb, label="Recorded camera", format="jpeg")
@@ -126,6 +132,7 @@ def build_gui(
     # Below the episode buttons: the status gains and loses lines (the real-time warning, a
     # message), and above them it moved Stop under the pointer while Discard took its place.
     status = gui.add_markdown("")
+    teach = add_teach_panel(gui, limits, on_action)
     conditions = scene.conditions
     with gui.add_folder("Scene"):
         bowl = gui.add_dropdown("Bowl", tuple(conditions.bowls), initial_value=scene.bowl)
@@ -172,6 +179,7 @@ def build_gui(
         camera=camera,
         joints=joints,
         catalog=catalog,
+        teach=teach,
     )
 
 

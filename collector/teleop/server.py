@@ -1,8 +1,8 @@
 """`TeleopServer`: the browser teleop page (viser) around a `TeleopSession`.
 
-Threads: viser calls the GUI and gizmo callbacks on its own threads; they only queue an
-`Action` or store the latest gizmo pose. One simulation thread owns the session: each
-60 Hz tick it applies the queued actions and the newest gizmo pose, steps the physics
+Threads: viser calls the GUI and handle callbacks on its own threads; they only queue an
+`Action` or a `Jog` or store the latest handle pose. One simulation thread owns the session:
+each 60 Hz tick it applies the queued actions and the newest handle pose, steps the physics
 (recording when asked), sends the body and food poses to the page at `view_hz`, and the
 camera image and status at lower rates, then waits for the wall clock when it is ahead.
 
@@ -27,6 +27,7 @@ from collector.recording.recovery import RecoveryResult, recover_folder
 from collector.sim.camera_worker import CameraWorker
 from collector.sim.scene_config import SceneConfig
 from collector.teleop.access import AccessPolicy, check_token, page_url
+from collector.teleop.cup_frame import CupAngles, cup_angles, cup_rotation
 from collector.teleop.gui import (
     SCORE_OF_ACTION,
     Action,
@@ -37,11 +38,13 @@ from collector.teleop.gui import (
     recovery_markdown,
     status_markdown,
 )
+from collector.teleop.handles import HandlesConfig, TeachHandles
+from collector.teleop.jog import Jog, jogged_pose
 from collector.teleop.latency import LatencyLog
-from collector.teleop.limits import quat_to_rotation, rotation_to_quat
 from collector.teleop.realtime_pacer import RealTimePacer
 from collector.teleop.session import EpisodeState, SessionConfig, TeleopSession
 from collector.teleop.view import SceneView
+from collector.teleop.view_lock import ViewLock
 from collector.teleop.viser_guard import RequestGuard, start_guarded_viser
 
 LOOPBACK_HOST = "127.0.0.1"
@@ -60,7 +63,7 @@ class TeleopServerConfig:
     view_hz: float = 30.0  # body and food poses sent to the page
     camera_view_hz: float = 5.0  # the camera image shown beside the 3D view
     status_hz: float = 4.0
-    gizmo_scale_m: float = 0.15
+    handles: HandlesConfig = field(default_factory=HandlesConfig)
     view_from_m: tuple[float, float, float] = (0.55, 1.05, 0.60)  # the page's first viewpoint
     view_at_m: tuple[float, float, float] = (-0.05, 0.42, 0.18)
 
@@ -83,10 +86,11 @@ class TeleopServer:
         self.server.scene.set_up_direction("+z")
         self.server.initial_camera.position = config.view_from_m
         self.server.initial_camera.look_at = config.view_at_m
-        self._actions: queue.Queue[Action] = queue.Queue()
+        self._actions: queue.Queue[Action | Jog] = queue.Queue()
         self._gizmo_lock = threading.Lock()
-        self._gizmo_goal: tuple[np.ndarray, np.ndarray, float] | None = None
         self._joint_goal: np.ndarray | None = None
+        self._tilt_goal_deg: float | None = None
+        self._jog_notice = ""
         self._snap_requested = threading.Event()
         self._message = recovery_markdown(self.recovered)
         self._stop = threading.Event()
@@ -95,10 +99,24 @@ class TeleopServer:
         self._draw_scene()
         joint_range = self.session.ik.model.jnt_range[:6]
         self.gui: TeleopGui = build_gui(
-            self.server, config.scene, joint_range, self._blank_image(), self.request
+            self.server,
+            config.scene,
+            joint_range,
+            self._blank_image(),
+            self.session.controller.limits,
+            self.request,
         )
         for slider in self.gui.joints:
             slider.on_update(self._on_joint_slider)
+        teach = self.gui.teach
+        self._view_lock = ViewLock(
+            self.server, teach.lock_view.value, (config.view_from_m, config.view_at_m)
+        )
+        teach.lock_view.on_update(lambda _event: self._view_lock.set_locked(teach.lock_view.value))
+        teach.allow_turn.on_update(lambda _event: self._show_rings())
+        teach.unlock_roll.on_update(lambda _event: self._show_rings())
+        teach.tilt_deg.on_update(self._on_tilt_slider)
+        self._show_rings()
         self._sync_joint_sliders()
         self._refresh_catalog()
         self.guard.policy = AccessPolicy.for_server(
@@ -114,8 +132,8 @@ class TeleopServer:
     def start(self) -> None:
         self._thread.start()
 
-    def request(self, action: Action) -> None:
-        """Queue an action for the simulation thread, as a button or shortcut does."""
+    def request(self, action: Action | Jog) -> None:
+        """Queue an action or a jog for the simulation thread, as a button or key does."""
         self._actions.put(action)
 
     def close(self) -> None:
@@ -131,29 +149,27 @@ class TeleopServer:
         session = self.session
         self._view = SceneView(self.server, session.scene, session.station.sim.data)
         self._camera = CameraWorker(session.scene, max_pending=1)
-        pos_m, rot = session.controller.goal_pose
-        self._gizmo = self.server.scene.add_transform_controls(
-            "/gizmo",
-            scale=self.config.gizmo_scale_m,
-            position=pos_m,
-            wxyz=rotation_to_quat(rot),
-            depth_test=False,
+        self._handles = TeachHandles(
+            self.server, self.config.handles, on_release=self._snap_requested.set
         )
-        self._gizmo.on_update(self._on_gizmo)
+        self._handles.place(*session.controller.goal_pose)
 
     def _redraw_scene(self) -> None:
         self._view.remove()
         self._camera.close()
-        self._gizmo.remove()
+        self._handles.remove()
         self._draw_scene()
+        self._show_rings()
 
-    def _on_gizmo(self, event: viser.TransformControlsEvent) -> None:
-        received_s = time.perf_counter()
-        pose = (np.array(event.target.position), quat_to_rotation(event.target.wxyz), received_s)
+    def _show_rings(self) -> None:
+        teach = self.gui.teach
+        self._handles.show_rings(teach.allow_turn.value, teach.unlock_roll.value)
+
+    def _on_tilt_slider(self, event: viser.GuiEvent) -> None:
+        if event.client is None:  # the server moving the slider to follow the goal
+            return
         with self._gizmo_lock:
-            self._gizmo_goal = pose
-        if event.phase == "end":
-            self._snap_requested.set()
+            self._tilt_goal_deg = float(self.gui.teach.tilt_deg.value)
 
     def _on_joint_slider(self, event: viser.GuiEvent) -> None:
         if event.client is None:  # the server moving the sliders to follow the arm
@@ -190,23 +206,33 @@ class TeleopServer:
                 self._update_camera()
             if tick % ticks_per_status == 0:
                 self._update_status()
+                self._update_teach_panel()
             self.latency.add_tick(time.perf_counter() - started_s)
             tick += 1
             self.pacer.wait()
 
     def _apply_goals(self) -> float | None:
-        """Hand the newest gizmo or slider goal to the controller; its receive time, if new."""
+        """Hand the newest handle or slider goal to the controller; the handle report's
+        receive time, if new."""
+        drag = self._handles.take_drag()
         with self._gizmo_lock:
-            gizmo, self._gizmo_goal = self._gizmo_goal, None
             joints, self._joint_goal = self._joint_goal, None
+            tilt_deg, self._tilt_goal_deg = self._tilt_goal_deg, None
         controller = self.session.controller
         if joints is not None:
             controller.set_joint_goal(joints)
-        if gizmo is None:
+        if tilt_deg is not None:
+            pos_m, rot = controller.goal_pose
+            angles = cup_angles(rot)
+            tilted = CupAngles(angles.heading_rad, float(np.deg2rad(tilt_deg)), angles.roll_rad)
+            controller.set_goal_pose(pos_m, cup_rotation(tilted))
+            self._snap_requested.set()
+        if drag is None:
             return None
-        pos_m, rot, received_s = gizmo
-        controller.set_goal_pose(pos_m, rot)
-        return received_s
+        controller.set_goal_pose(*self._handles.goal_from(drag, controller.limits))
+        if drag.released:
+            self._jog_notice = ""
+        return drag.received_s
 
     def _apply_actions(self) -> None:
         while True:
@@ -219,8 +245,11 @@ class TeleopServer:
             except (RuntimeError, ValueError) as error:
                 self._message = f"⚠️ {error}"
 
-    def _apply(self, action: Action) -> None:
+    def _apply(self, action: Action | Jog) -> None:
         session, gui = self.session, self.gui
+        if isinstance(action, Jog):
+            self._jog(action)
+            return
         if action in SCORE_OF_ACTION:
             gui.score.value = SCORE_OF_ACTION[action]
             return
@@ -272,11 +301,32 @@ class TeleopServer:
         self._snap_gizmo()
         self._sync_joint_sliders()
 
+    def _jog(self, jog: Jog) -> None:
+        """Move the goal one jog step, or refuse a step past a limit with a one-line notice."""
+        teach, controller = self.gui.teach, self.session.controller
+        pos_m, rot = jogged_pose(jog, teach.step, *controller.goal_pose)
+        refusal = teach.jog_refusal(jog) or controller.limit_broken(pos_m, rot)
+        if refusal is None:
+            controller.set_goal_pose(pos_m, rot)
+            self._snap_gizmo()
+        self._jog_notice = "" if refusal is None else f"⚠️ Jog refused ({jog.label}): {refusal}"
+        self._update_teach_panel()
+
     def _snap_gizmo(self) -> None:
-        """Put the gizmo on the (clamped) goal, after a release or a reset."""
-        pos_m, rot = self.session.controller.goal_pose
-        self._gizmo.position = pos_m
-        self._gizmo.wxyz = rotation_to_quat(rot)
+        """Put the handles on the (clamped) goal, after a release, a jog or a reset."""
+        self._handles.place(*self.session.controller.goal_pose)
+
+    def _update_teach_panel(self) -> None:
+        """The notice (why the arm holds, else a refused jog) and the tilt slider."""
+        teach, controller = self.gui.teach, self.session.controller
+        held = controller.hold_reason
+        notice = f"⚠️ Held at the nearest reachable pose: {held}" if held else self._jog_notice
+        if teach.notice.content != notice:
+            teach.notice.content = notice
+        pitch_deg = float(np.rad2deg(cup_angles(controller.goal_pose[1]).pitch_rad))
+        tilt_deg = round(float(np.clip(pitch_deg, teach.tilt_deg.min, teach.tilt_deg.max)))
+        if teach.tilt_deg.value != tilt_deg:
+            teach.tilt_deg.value = tilt_deg
 
     def _sync_joint_sliders(self) -> None:
         for slider, value in zip(

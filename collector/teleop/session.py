@@ -26,7 +26,7 @@ from collector.sim.scene import build_scene
 from collector.sim.scene_config import SceneConfig
 from collector.sim.station import SimStation
 from collector.teleop.controller import TeleopController
-from collector.teleop.limits import WorkspaceLimits
+from collector.teleop.limits import BowlKeepOut, WorkspaceLimits
 
 
 class EpisodeState(enum.Enum):
@@ -69,7 +69,9 @@ class TeleopSession:
     def _build(self, scene_config: SceneConfig) -> None:
         self.scene = build_scene(scene_config)
         self.station = SimStation(FeedingSim(self.scene), self.config.camera_hz)
-        self.controller = TeleopController(self.station, self.ik, self._limits)
+        self.controller = TeleopController(
+            self.station, self.ik, self._limits, BowlKeepOut.of_scene(self.scene)
+        )
 
     @property
     def scene_config(self) -> SceneConfig:

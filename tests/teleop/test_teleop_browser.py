@@ -21,14 +21,14 @@ from collector.teleop.server import TeleopServer, TeleopServerConfig
 from collector.teleop.session import EpisodeState, SessionConfig
 from tests.teleop_browser_helpers import (
     chromium_page,
-    drag_gizmo_x_arrow,
+    drag_move_arrow,
     open_teleop_page,
     wait_for,
 )
 
 ARTIFACTS = Path(__file__).resolve().parents[2] / "artifacts"
 VIEWPORT = {"width": 1000, "height": 640}
-DRAG_M = 0.08  # along the gizmo's x arrow
+DRAG_M = 0.08  # along the red arrow: the robot's right (+x)
 
 
 @pytest.fixture
@@ -58,7 +58,7 @@ def test_drag_and_record_from_the_page(server: TeleopServer, page: Page) -> None
     page.keyboard.press("r")  # the shortcut
     wait_for(lambda: server.session.state is EpisodeState.RECORDING, "recording to start")
     start_goal_m = server.session.controller.goal_pose[0]
-    drag_gizmo_x_arrow(page, server, DRAG_M)
+    drag_move_arrow(page, server, 0, DRAG_M)
     wait_for(lambda: server.latency.drag_count >= 3, "gizmo updates from the mouse")
     goal_m = server.session.controller.goal_pose[0]
     moved_m = goal_m - start_goal_m

@@ -1,18 +1,27 @@
-"""The teleop controller without a browser: gizmo goals in, real MuJoCo physics out."""
+"""The teleop controller without a browser: handle goals in, real MuJoCo physics out."""
 
 from __future__ import annotations
 
+import mujoco
 import numpy as np
 import pytest
 
 from collector.sim.feeding_sim import FeedingSim
-from collector.sim.ik import SpoonIK
+from collector.sim.ik import BRANCH_REASONS, SpoonIK
 from collector.sim.scene import build_scene
 from collector.sim.scene_config import SceneConfig
 from collector.sim.spoon import CUP_CENTER_SITE
 from collector.sim.station import SimStation
 from collector.teleop.controller import TeleopController
-from collector.teleop.limits import WorkspaceLimits, clamp_position, step_towards
+from collector.teleop.cup_frame import cup_angles
+from collector.teleop.limits import (
+    BowlKeepOut,
+    BowlRegion,
+    WorkspaceLimits,
+    clamp_position,
+    quat_to_rotation,
+    step_towards,
+)
 
 
 @pytest.fixture(scope="module")
@@ -150,3 +159,157 @@ def test_tilting_the_gizmo_tilts_the_physical_cup(controller: TeleopController) 
     assert error_rad < np.deg2rad(1.5)
     assert np.linalg.norm(cup_position_m(controller) - pos_m) < 0.003
     assert steps.max() <= controller.ik.config.max_joint_speed_rad_s / 60.0 + 1e-9
+
+
+def branch_signs(controller: TeleopController, q_rad: np.ndarray) -> np.ndarray:
+    return np.sign(controller.ik.branch(q_rad).distances())
+
+
+def rotation_of_vector(rotation_vector: np.ndarray) -> np.ndarray:
+    angle_rad = float(np.linalg.norm(rotation_vector))
+    quat = np.zeros(4)
+    mujoco.mju_axisAngle2Quat(quat, np.asarray(rotation_vector) / angle_rad, angle_rad)
+    return quat_to_rotation(quat)
+
+
+def hold_test(
+    controller: TeleopController, goal_m: np.ndarray, goal_rot: np.ndarray, singularity: int
+) -> None:
+    """Followed at the controller's speed limits by plain differential IK, the goal takes the
+    arm through singularity `singularity` (0 shoulder, 1 elbow, 2 wrist) into another IK
+    branch; the controller holds it short of that, on its branch, says why, and lets go when
+    the goal goes back."""
+    ik, station, limits = controller.ik, controller.station, controller.limits
+    start_pos_m, start_rot = controller.goal_pose
+    start_signs = branch_signs(controller, station.joint_targets_rad)
+    controller.set_goal_pose(goal_m, goal_rot)
+    clamped_m, clamped_rot = controller.goal_pose
+    q_rad, pos_m, rot = station.joint_targets_rad, start_pos_m, start_rot
+    crossed = False
+    for _ in range(300):
+        pos_m, rot = step_towards(pos_m, rot, clamped_m, clamped_rot, 1.0 / 60.0, limits)
+        q_rad = ik.solve(q_rad, pos_m, rot, 1.0 / 60.0)
+        crossed |= branch_signs(controller, q_rad)[singularity] != start_signs[singularity]
+    assert crossed
+
+    steps_rad, distances = [], []
+    for _ in range(300):
+        before = station.joint_targets_rad
+        after = controller.tick()
+        steps_rad.append(np.abs(after - before).max())
+        distances.append(ik.branch(after).distances())
+    margins = (ik.margins.shoulder_m, ik.margins.elbow, ik.margins.wrist)
+    assert controller.hold_reason == BRANCH_REASONS[singularity]
+    assert max(steps_rad) <= ik.config.max_joint_speed_rad_s / 60.0 + 1e-9
+    assert np.all(np.sign(distances) == start_signs)
+    assert np.abs(np.array(distances)[:, singularity]).min() >= margins[singularity]
+    np.testing.assert_array_equal(
+        branch_signs(controller, station.joint_positions_rad), start_signs
+    )
+    held_pos_m, held_rot = controller.goal_pose  # the nearest reachable pose, not the goal
+    command_pos_m, command_rot = controller.command_pose
+    np.testing.assert_allclose(held_pos_m, command_pos_m)
+    np.testing.assert_allclose(held_rot, command_rot)
+    assert np.linalg.norm(held_pos_m - clamped_m) + np.abs(held_rot - clamped_rot).max() > 0.01
+
+    controller.set_goal_pose(start_pos_m, start_rot)
+    for _ in range(300):
+        controller.tick()
+    assert controller.hold_reason is None
+    assert np.linalg.norm(cup_position_m(controller) - start_pos_m) < 0.005
+
+
+def test_a_drag_behind_the_robot_is_held_before_the_shoulder_flips(
+    controller: TeleopController,
+) -> None:
+    hold_test(controller, np.array([0.0, -0.5, 0.3]), controller.goal_pose[1], singularity=0)
+
+
+@pytest.mark.parametrize(
+    ("goal_m", "rotation_vector", "singularity"),
+    [
+        ((-0.357, 0.714, 0.213), (0.24, -2.2, -1.07), 1),  # the elbow would straighten
+        ((-0.341, 0.402, 0.481), (2.34, -1.78, -0.07), 2),  # the wrist would flip
+    ],
+)
+def test_a_large_turn_and_move_is_held_before_the_arm_flips(
+    scene, goal_m: tuple[float, ...], rotation_vector: tuple[float, ...], singularity: int
+) -> None:
+    """Turns as a stray ring drag with roll and yaw unlocked might ask (tilt and roll limits
+    wide, so the goal is exactly the one asked for)."""
+    any_angle = WorkspaceLimits(
+        min_pitch_rad=np.deg2rad(-89.9), max_pitch_rad=np.deg2rad(89.9), max_roll_rad=np.pi
+    )
+    controller = TeleopController(SimStation(FeedingSim(scene)), SpoonIK(), any_angle)
+    goal_rot = rotation_of_vector(np.array(rotation_vector)) @ controller.goal_pose[1]
+    hold_test(controller, np.array(goal_m), goal_rot, singularity)
+
+
+def test_branch_distances_factor_the_jacobian_determinant(controller: TeleopController) -> None:
+    """The three distances are the arm's singularities: their product, times the upper arm
+    and forearm lengths, is the 6x6 Jacobian's determinant, at any joint vector."""
+    ik = controller.ik
+    model, data = ik.model, mujoco.MjData(ik.model)
+    site = model.site(CUP_CENTER_SITE).id
+    for q_rad in np.random.default_rng(3).uniform(-np.pi, np.pi, (20, 6)):
+        data.qpos[:6] = q_rad
+        mujoco.mj_forward(model, data)
+        jac_pos, jac_rot = np.zeros((3, model.nv)), np.zeros((3, model.nv))
+        mujoco.mj_jacSite(model, data, jac_pos, jac_rot, site)
+        det = np.linalg.det(np.vstack([jac_pos, jac_rot])[:, :6])
+        shoulder_m, elbow, wrist = ik.branch(q_rad).distances()
+        lengths_m2 = model.body("forearm_link").pos[2] * model.body("wrist_1_link").pos[2]
+        assert det == pytest.approx(lengths_m2 * shoulder_m * elbow * wrist, rel=1e-6, abs=1e-12)
+
+
+def test_a_drag_into_the_bowl_wall_is_clamped_and_never_passes_through_it(scene) -> None:
+    """Lowered into the bowl, the cup is dragged 2 cm into the wall: it stops clear of it,
+    inside. Dragged far out through the wall, it slides up along the wall and leaves over
+    the rim, never through the wall. Dragged below the floor, it stops on it."""
+    bowl = BowlKeepOut.of_scene(scene)
+    controller = TeleopController(SimStation(FeedingSim(scene)), SpoonIK(), bowl=bowl)
+    _, rot = controller.goal_pose
+    pitch_rad = cup_angles(rot).pitch_rad
+
+    def bowl_point(towards_robot_m: float, z_m: float) -> np.ndarray:
+        return np.array([scene.bowl_xy_m[0], scene.bowl_xy_m[1] - towards_robot_m, z_m])
+
+    def regions_on_the_way(goal_m: np.ndarray, ticks: int) -> list[BowlRegion]:
+        controller.set_goal_pose(goal_m, rot)
+        regions = []
+        for _ in range(ticks):
+            before_m = controller.command_pose[0]
+            controller.tick()
+            after_m = controller.command_pose[0]
+            # a step, and at most a step more where the wall's surface meets the rim's plane
+            assert np.linalg.norm(after_m - before_m) <= 2 * controller.limits.max_speed_m_s / 60
+            regions.append(bowl.region(after_m))
+        return regions
+
+    low_z_m = bowl.floor_min_z_m(pitch_rad) + 0.01
+    regions_on_the_way(bowl_point(0.0, bowl.rim_z_m + 0.06), 90)
+    assert regions_on_the_way(bowl_point(0.0, low_z_m), 90)[-1] is BowlRegion.INSIDE
+
+    wall_m = bowl_point(bowl.floor_radius_m + 0.02, low_z_m)  # 2 cm into the wall
+    assert controller.limit_broken(wall_m, rot) == "into the bowl's wall (lift it over the rim)"
+    clamped_m = controller.set_goal_pose(wall_m, rot)
+    assert bowl.region(clamped_m) is BowlRegion.INSIDE
+    assert clamped_m[2] == pytest.approx(low_z_m)
+    assert set(regions_on_the_way(wall_m, 60)) == {BowlRegion.INSIDE}
+    np.testing.assert_allclose(controller.command_pose[0], clamped_m, atol=1e-6)
+
+    far_m = bowl_point(0.3, low_z_m)  # far out, through the wall: nearest is over the rim
+    regions = regions_on_the_way(far_m, 240)
+    assert BowlRegion.WALL not in regions and BowlRegion.OUTSIDE not in regions
+    assert regions[-1] is BowlRegion.ABOVE
+    np.testing.assert_allclose(controller.command_pose[0][:2], far_m[:2], atol=1e-6)
+    assert regions_on_the_way(far_m, 60)[-1] is BowlRegion.OUTSIDE  # now down beside it
+
+    regions_on_the_way(bowl_point(0.0, bowl.rim_z_m + 0.06), 120)
+    regions_on_the_way(bowl_point(0.0, low_z_m), 120)
+    assert controller.limit_broken(bowl_point(0.0, 0.008), rot) == "through the bowl's floor"
+    floor_m = controller.set_goal_pose(bowl_point(0.0, 0.008), rot)
+    assert floor_m[2] == pytest.approx(bowl.floor_min_z_m(pitch_rad))
+    for _ in range(60):
+        controller.tick()
+    assert cup_position_m(controller)[2] > bowl.floor_z_m  # the physical cup too

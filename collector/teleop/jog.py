@@ -1,0 +1,89 @@
+"""Keyboard jog: each key press moves the cup's goal one step along a table axis, or turns it
+one step of tilt (or of heading, or of roll, when those are enabled).
+
+The keys are ones viser leaves free (W A S D Q E and the arrows move its camera, the episode
+shortcuts take R K X G N U 1 7 0): the translation keys sit as on a numeric keypad seen from
+behind the robot (8 away from it, 2 towards it, 4 to its left, 6 to its right, 9 up, 3 down).
+A jog that would break a limit is refused, not clamped, so one press is always one whole step.
+"""
+
+from __future__ import annotations
+
+import enum
+from dataclasses import dataclass
+
+import numpy as np
+
+from collector.teleop.cup_frame import cup_angles, cup_rotation, turned
+
+
+class JogAxis(enum.Enum):
+    X = "x"  # the robot's right
+    Y = "y"  # away from the robot
+    Z = "z"  # up
+    PITCH = "tilt"
+    HEADING = "heading"
+    ROLL = "roll"
+
+
+class Jog(enum.Enum):
+    """One key's step: its label, viser hotkey, axis and sign."""
+
+    AWAY = ("away from the robot", "8", JogAxis.Y, 1)
+    TOWARDS = ("towards the robot", "2", JogAxis.Y, -1)
+    LEFT = ("to the robot's left", "4", JogAxis.X, -1)
+    RIGHT = ("to the robot's right", "6", JogAxis.X, 1)
+    UP = ("up", "9", JogAxis.Z, 1)
+    DOWN = ("down", "3", JogAxis.Z, -1)
+    TIP_DOWN = ("tilt: tip down (dig in)", "I", JogAxis.PITCH, 1)
+    TIP_UP = ("tilt: tip up (lift out)", "O", JogAxis.PITCH, -1)
+    TURN_LEFT = ("turn: counter-clockwise from above", "Z", JogAxis.HEADING, 1)
+    TURN_RIGHT = ("turn: clockwise from above", "C", JogAxis.HEADING, -1)
+    ROLL_POSITIVE = ("roll: floor towards the cup's +x", "V", JogAxis.ROLL, 1)
+    ROLL_NEGATIVE = ("roll: floor towards the cup's -x", "B", JogAxis.ROLL, -1)
+
+    def __init__(self, label: str, hotkey: str, axis: JogAxis, sign: int) -> None:
+        self.label = label
+        self.hotkey = hotkey
+        self.axis = axis
+        self.sign = sign
+
+
+@dataclass(frozen=True)
+class JogStep:
+    """How far one press moves: along a table axis, and turns."""
+
+    length_m: float
+    angle_rad: float
+
+    @property
+    def label(self) -> str:
+        length = (
+            f"{self.length_m * 1e3:g} mm" if self.length_m < 0.01 else f"{self.length_m * 1e2:g} cm"
+        )
+        return f"{length} / {np.rad2deg(self.angle_rad):g}°"
+
+
+JOG_STEPS: tuple[JogStep, ...] = (
+    JogStep(0.002, float(np.deg2rad(1.0))),
+    JogStep(0.005, float(np.deg2rad(2.0))),
+    JogStep(0.01, float(np.deg2rad(5.0))),
+    JogStep(0.02, float(np.deg2rad(10.0))),
+)
+DEFAULT_JOG_STEP = JOG_STEPS[2]
+
+_TABLE_AXES = {JogAxis.X: 0, JogAxis.Y: 1, JogAxis.Z: 2}
+_ANGLES = {JogAxis.PITCH: "pitch_rad", JogAxis.HEADING: "heading_rad", JogAxis.ROLL: "roll_rad"}
+
+
+def jogged_pose(
+    jog: Jog, step: JogStep, pos_m: np.ndarray, rot: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
+    """The cup pose one `step` of `jog` from (`pos_m`, `rot`): a translation along a table
+    (world) axis leaves the rotation as it is; a turn changes one of the cup's angles."""
+    pos = np.asarray(pos_m, dtype=float).copy()
+    if jog.axis in _TABLE_AXES:
+        pos[_TABLE_AXES[jog.axis]] += jog.sign * step.length_m
+        return pos, np.asarray(rot, dtype=float).copy()
+    angles = turned(cup_angles(rot), _ANGLES[jog.axis], jog.sign * step.angle_rad)
+    return pos, cup_rotation(angles)

@@ -1,0 +1,120 @@
+"""The page's teaching controls: the handles' legend, the view lock, the tilt, the jog keys.
+
+Each jog key is a viser command with a hotkey, like the episode shortcuts: pressing it puts
+its `Jog` on the server's queue. The legend and the key list are plain functions of the
+handle colours and the `Jog` table, so the page always says what the handles and keys do.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+import viser
+
+from collector.teleop.handles import AXIS_COLORS
+from collector.teleop.jog import DEFAULT_JOG_STEP, JOG_STEPS, Jog, JogAxis, JogStep
+from collector.teleop.limits import WorkspaceLimits
+
+LOCK_VIEW_LABEL = "Lock view"
+TURN_LABEL = "Allow turning (yaw)"
+ROLL_LABEL = "Unlock roll"
+TILT_LABEL = "Tilt (° tip down)"
+_JOG_PAIRS = (
+    (Jog.AWAY, Jog.TOWARDS),
+    (Jog.LEFT, Jog.RIGHT),
+    (Jog.UP, Jog.DOWN),
+    (Jog.TIP_DOWN, Jog.TIP_UP),
+    (Jog.TURN_LEFT, Jog.TURN_RIGHT),
+    (Jog.ROLL_POSITIVE, Jog.ROLL_NEGATIVE),
+)
+_NEEDS = {JogAxis.HEADING: TURN_LABEL, JogAxis.ROLL: ROLL_LABEL}
+
+
+@dataclass
+class TeachPanel:
+    """Handles of the teaching controls."""
+
+    notice: viser.GuiMarkdownHandle  # one line: a refused jog, or why the arm holds
+    lock_view: viser.GuiCheckboxHandle
+    tilt_deg: viser.GuiSliderHandle
+    jog_step: viser.GuiDropdownHandle
+    allow_turn: viser.GuiCheckboxHandle
+    unlock_roll: viser.GuiCheckboxHandle
+
+    @property
+    def step(self) -> JogStep:
+        return next(step for step in JOG_STEPS if step.label == self.jog_step.value)
+
+    def jog_refusal(self, jog: Jog) -> str | None:
+        """Why `jog` is off (its axis not enabled on the page), or None."""
+        enabled = {JogAxis.HEADING: self.allow_turn.value, JogAxis.ROLL: self.unlock_roll.value}
+        if enabled.get(jog.axis, True):
+            return None
+        return f"{jog.axis.value} is off: tick “{_NEEDS[jog.axis]}”"
+
+
+def add_teach_panel(
+    gui: viser.GuiApi, limits: WorkspaceLimits, on_jog: Callable[[Jog], None]
+) -> TeachPanel:
+    """Add the teaching controls to the page; every jog key calls `on_jog`."""
+    with gui.add_folder("Teach: handles and keys"):
+        notice = gui.add_markdown("")
+        gui.add_markdown(legend_markdown())
+        lock_view = gui.add_checkbox(
+            LOCK_VIEW_LABEL, True, hint="Keep the camera still: drags off the handles do nothing"
+        )
+        tilt_deg = gui.add_slider(
+            TILT_LABEL,
+            min=round(float(np.rad2deg(limits.min_pitch_rad))),
+            max=round(float(np.rad2deg(limits.max_pitch_rad))),
+            step=1,
+            initial_value=0,
+        )
+        jog_step = gui.add_dropdown(
+            "Jog step",
+            tuple(step.label for step in JOG_STEPS),
+            initial_value=DEFAULT_JOG_STEP.label,
+        )
+        allow_turn = gui.add_checkbox(TURN_LABEL, False)
+        unlock_roll = gui.add_checkbox(ROLL_LABEL, False)
+        gui.add_markdown(jog_keys_markdown())
+    for jog in Jog:
+        command = gui.add_command(f"jog {jog.label}", hotkey=jog.hotkey)
+        command.on_trigger(lambda _event, jog=jog: on_jog(jog))
+    return TeachPanel(notice, lock_view, tilt_deg, jog_step, allow_turn, unlock_roll)
+
+
+def legend_markdown() -> str:
+    """Which handle moves the cup where, in the handles' own colours."""
+    red, green, blue = (
+        f'<span style="color:{color}">■ {name}</span>'
+        for color, name in zip(AXIS_COLORS, ("red", "green", "blue"), strict=True)
+    )
+    rows = [
+        f"| {red} arrow | to the robot's right (+x); drag back: its left |",
+        f"| {green} arrow | away from the robot (+y); drag back: towards it |",
+        f"| {blue} arrow | up (+z); drag back: down |",
+        f"| {red} arc | tilt: the tip down or up (the scoop's pitch) |",
+        f"| {blue} arc | turn about the vertical (with “{TURN_LABEL}”) |",
+        f"| {green} arc | roll about the cup's long axis (with “{ROLL_LABEL}”) |",
+    ]
+    return "\n".join(
+        [
+            "The handles sit above the cup; arrows move it along the table, not the cup's tilt.",
+            "",
+            "| Handle | Moves the cup |",
+            "|---|---|",
+            *rows,
+        ]
+    )
+
+
+def jog_keys_markdown() -> str:
+    """The jog keys, two to a row: each press moves one jog step."""
+    rows = []
+    for first, second in _JOG_PAIRS:
+        needs = f" (with “{_NEEDS[first.axis]}”)" if first.axis in _NEEDS else ""
+        rows.append(f"| {first.hotkey} / {second.hotkey} | {first.label} / {second.label}{needs} |")
+    return "\n".join(["| Jog key | One step |", "|---|---|", *rows])
