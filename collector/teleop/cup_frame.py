@@ -57,6 +57,12 @@ def cup_angles(rot: np.ndarray) -> CupAngles:
     return CupAngles(heading_rad, pitch_rad, float(np.arctan2(roll[0, 2], roll[0, 0])))
 
 
+def with_pitch(rot: np.ndarray, pitch_rad: float) -> np.ndarray:
+    """`rot` tilted to `pitch_rad`, its heading and roll kept."""
+    angles = cup_angles(rot)
+    return cup_rotation(CupAngles(angles.heading_rad, pitch_rad, angles.roll_rad))
+
+
 def turned(angles: CupAngles, angle: str, delta_rad: float) -> CupAngles:
     """`angles` with one of them ("heading_rad", "pitch_rad", "roll_rad") turned further."""
     return dataclasses.replace(angles, **{angle: getattr(angles, angle) + delta_rad})

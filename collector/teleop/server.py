@@ -27,7 +27,7 @@ from collector.recording.recovery import RecoveryResult, recover_folder
 from collector.sim.camera_worker import CameraWorker
 from collector.sim.scene_config import SceneConfig
 from collector.teleop.access import AccessPolicy, check_token, page_url
-from collector.teleop.cup_frame import CupAngles, cup_angles, cup_rotation
+from collector.teleop.cup_frame import with_pitch
 from collector.teleop.gui import (
     SCORE_OF_ACTION,
     Action,
@@ -223,9 +223,7 @@ class TeleopServer:
             controller.set_joint_goal(joints)
         if tilt_deg is not None:
             pos_m, rot = controller.goal_pose
-            angles = cup_angles(rot)
-            tilted = CupAngles(angles.heading_rad, float(np.deg2rad(tilt_deg)), angles.roll_rad)
-            controller.set_goal_pose(pos_m, cup_rotation(tilted))
+            controller.set_goal_pose(pos_m, with_pitch(rot, float(np.deg2rad(tilt_deg))))
             self._snap_requested.set()
         if drag is None:
             return None
@@ -309,7 +307,7 @@ class TeleopServer:
         if refusal is None:
             controller.set_goal_pose(pos_m, rot)
             self._snap_gizmo()
-        self._jog_notice = "" if refusal is None else f"⚠️ Jog refused ({jog.label}): {refusal}"
+        self._jog_notice = "" if refusal is None else f"Jog refused ({jog.label}): {refusal}"
         self._update_teach_panel()
 
     def _snap_gizmo(self) -> None:
@@ -317,16 +315,8 @@ class TeleopServer:
         self._handles.place(*self.session.controller.goal_pose)
 
     def _update_teach_panel(self) -> None:
-        """The notice (why the arm holds, else a refused jog) and the tilt slider."""
-        teach, controller = self.gui.teach, self.session.controller
-        held = controller.hold_reason
-        notice = f"⚠️ Held at the nearest reachable pose: {held}" if held else self._jog_notice
-        if teach.notice.content != notice:
-            teach.notice.content = notice
-        pitch_deg = float(np.rad2deg(cup_angles(controller.goal_pose[1]).pitch_rad))
-        tilt_deg = round(float(np.clip(pitch_deg, teach.tilt_deg.min, teach.tilt_deg.max)))
-        if teach.tilt_deg.value != tilt_deg:
-            teach.tilt_deg.value = tilt_deg
+        controller = self.session.controller
+        self.gui.teach.show(controller.hold_reason, self._jog_notice, controller.goal_pose[1])
 
     def _sync_joint_sliders(self) -> None:
         for slider, value in zip(

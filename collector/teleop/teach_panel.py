@@ -13,6 +13,7 @@ from dataclasses import dataclass
 import numpy as np
 import viser
 
+from collector.teleop.cup_frame import cup_angles
 from collector.teleop.handles import AXIS_COLORS
 from collector.teleop.jog import DEFAULT_JOG_STEP, JOG_STEPS, Jog, JogAxis, JogStep
 from collector.teleop.limits import WorkspaceLimits
@@ -47,12 +48,25 @@ class TeachPanel:
     def step(self) -> JogStep:
         return next(step for step in JOG_STEPS if step.label == self.jog_step.value)
 
+    def show(self, hold_reason: str | None, jog_refusal: str, goal_rot: np.ndarray) -> None:
+        """The notice (why the arm holds, else the last refused jog, else nothing) and the
+        goal's tilt on the slider; only what changed goes to the page."""
+        notice = f"⚠️ Held at the nearest reachable pose: {hold_reason}" if hold_reason else ""
+        notice = notice or (f"⚠️ {jog_refusal}" if jog_refusal else "")
+        if self.notice.content != notice:
+            self.notice.content = notice
+        pitch_deg = float(np.rad2deg(cup_angles(goal_rot).pitch_rad))
+        tilt_deg = round(float(np.clip(pitch_deg, self.tilt_deg.min, self.tilt_deg.max)))
+        if self.tilt_deg.value != tilt_deg:
+            self.tilt_deg.value = tilt_deg
+
     def jog_refusal(self, jog: Jog) -> str | None:
         """Why `jog` is off (its axis not enabled on the page), or None."""
-        enabled = {JogAxis.HEADING: self.allow_turn.value, JogAxis.ROLL: self.unlock_roll.value}
-        if enabled.get(jog.axis, True):
-            return None
-        return f"{jog.axis.value} is off: tick “{_NEEDS[jog.axis]}”"
+        if jog.axis is JogAxis.HEADING and not self.allow_turn.value:
+            return f"turning is off: tick “{TURN_LABEL}”"
+        if jog.axis is JogAxis.ROLL and not self.unlock_roll.value:
+            return f"roll is locked: tick “{ROLL_LABEL}”"
+        return None
 
 
 def add_teach_panel(

@@ -78,6 +78,11 @@ def test_jog_keys_move_the_cup_as_the_page_lists_them(server: TeleopServer, page
     pitch_rad = cup_angles(server.session.controller.goal_pose[1]).pitch_rad
     assert pitch_rad == pytest.approx(start_pitch_rad + allowed * DEFAULT_JOG_STEP.angle_rad)
 
+    heading_rad = cup_angles(server.session.controller.goal_pose[1]).heading_rad
+    page.keyboard.press(Jog.TURN_LEFT.hotkey)  # turning is off by default
+    page.get_by_text("turning is off: tick “Allow turning (yaw)”").wait_for(timeout=30_000)
+    assert cup_angles(server.session.controller.goal_pose[1]).heading_rad == heading_rad
+
 
 @pytest.mark.browser
 def test_a_drag_off_the_handles_leaves_a_locked_view_still(
