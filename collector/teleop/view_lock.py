@@ -58,6 +58,7 @@ class ViewLock:
                 _BACKDROP,
                 radius=_BACKDROP_RADIUS_M,
                 color=(0, 0, 0),
+                subdivisions=1,  # 80 faces: nothing to see, little for a software renderer
                 opacity=0.0,
                 side="back",
                 cast_shadow=False,
