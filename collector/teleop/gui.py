@@ -1,4 +1,5 @@
-"""The controls of the teleop page: scene conditions, episode buttons, shortcuts, status.
+"""The controls of the teleop page: scene conditions, episode buttons, shortcuts, status,
+and the teaching controls (`collector.teleop.teach_panel`).
 
 Every button has a keyboard shortcut (a viser command, also listed in the command palette)
 and both put the same `Action` on the server's queue. The text panels are plain functions
@@ -22,7 +23,10 @@ from collector.recording.contract import JOINT_NAMES
 from collector.recording.recovery import RecoveryResult
 from collector.sim.scene_config import SceneConfig
 from collector.teleop.data_warnings import DataWarning, WarningThresholds, long_episode
+from collector.teleop.jog import Jog
+from collector.teleop.limits import WorkspaceLimits
 from collector.teleop.review import EpisodeReview
+from collector.teleop.teach_panel import TeachPanel, add_teach_panel
 
 
 class Action(enum.Enum):
@@ -93,6 +97,7 @@ class TeleopGui:
     catalog: viser.GuiHtmlHandle
     delete_choice: viser.GuiDropdownHandle  # an episode of the list, or NO_EPISODE
     delete_button: viser.GuiButtonHandle
+    teach: TeachPanel
 
     def scene_config(self, base: SceneConfig) -> SceneConfig:
         """`base` with the conditions chosen on the page; the names are entries of
@@ -131,10 +136,11 @@ def build_gui(
     scene: SceneConfig,
     joint_range_rad: np.ndarray,
     camera_rgb: np.ndarray,
-    on_action: Callable[[Action], None],
+    limits: WorkspaceLimits,
+    on_action: Callable[[Action | Jog], None],
 ) -> TeleopGui:
-    """Add the controls to `server`'s page; every control calls `on_action`. The scene
-    dropdowns list the names of `scene.conditions`."""
+    """Add the controls to `server`'s page; every button and key calls `on_action`. The
+    scene dropdowns list the names of `scene.conditions`; `limits` bound the tilt."""
     gui = server.gui
     buttons: dict[Action, viser.GuiButtonHandle] = {}
     camera = gui.add_image(camera_rgb, label="Recorded camera", format="jpeg")
@@ -164,6 +170,7 @@ def build_gui(
     # Below the episode buttons: the status gains and loses lines (the real-time warning, a
     # message), and above them it moved Stop under the pointer while Discard took its place.
     status = gui.add_markdown("")
+    teach = add_teach_panel(gui, limits, on_action)
     conditions = scene.conditions
     with gui.add_folder("Scene"):
         bowl = gui.add_dropdown("Bowl", tuple(conditions.bowls), initial_value=scene.bowl)
@@ -218,6 +225,7 @@ def build_gui(
         catalog=catalog,
         delete_choice=delete_choice,
         delete_button=delete_button,
+        teach=teach,
     )
 
 

@@ -40,7 +40,7 @@ from collector.teleop.data_warnings import (
     WarningThresholds,
     long_episode,
 )
-from collector.teleop.limits import WorkspaceLimits
+from collector.teleop.limits import BowlKeepOut, WorkspaceLimits
 from collector.teleop.review import EpisodeReview, default_frames_kept, frame_warnings
 
 
@@ -96,7 +96,9 @@ class TeleopSession:
     def _build(self, scene_config: SceneConfig) -> None:
         self.scene = build_scene(scene_config)
         self.station = SimStation(FeedingSim(self.scene), self.config.camera_hz)
-        self.controller = TeleopController(self.station, self.ik, self._limits)
+        self.controller = TeleopController(
+            self.station, self.ik, self._limits, BowlKeepOut.of_scene(self.scene)
+        )
         self._checker = StateChecker(self.scene)
         ticks_per_check = self.station.control_hz / self.config.warnings.check_hz
         self._ticks_per_check = max(1, round(ticks_per_check))
