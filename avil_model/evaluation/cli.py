@@ -196,7 +196,9 @@ def _sweep_grid(args: argparse.Namespace, target: SweepTarget) -> GridSpec:
     picked = {}
     for name in contract.CONDITION_KEYS:
         values = getattr(args, name)
-        if len(values) > 1 or (values and (args.sweep, name) == ("positions", "position")):
+        if values and (args.sweep, name) == ("positions", "position"):
+            raise ValueError("--sweep positions moves the bowl over the table: no --position")
+        if len(values) > 1:
             raise ValueError(f"--sweep {args.sweep} takes at most one --{name}, got {values}")
         if values:
             picked[name] = values[0]

@@ -97,7 +97,7 @@ def test_a_bowl_size_sweep_scales_the_radii_and_keeps_depth_and_wall() -> None:
         (["--sweep", "bowl-size", "--sweep-diameters-m", "0.1:0.2"], "expected LOW:HIGH:STEP"),
         (["--sweep", "bowl-size", "--sweep-diameters-m", "0.05:0.2:0.01"], "leaves the bowl"),
         (["--sweep", "positions", "--bowl", "TG", "--bowl", "PS"], "at most one --bowl"),
-        (["--sweep", "positions", "--position", "P1"], "at most one --position"),
+        (["--sweep", "positions", "--position", "P1"], "no --position"),
         (["--sweep", "bowl-size", "--bowl", "XL"], "unknown bowl 'XL'"),
     ],
 )
