@@ -14,9 +14,11 @@ from pathlib import Path
 import numpy as np
 from playwright.sync_api import Page
 
+from collector.sim.scene_config import SceneConfig
 from collector.teleop.handles import Handle, ring_base_rotation
 from collector.teleop.limits import quat_to_rotation
-from collector.teleop.server import TeleopServer
+from collector.teleop.server import TeleopServer, TeleopServerConfig
+from collector.teleop.session import SessionConfig
 from tests.chromium import chromium_context
 
 
@@ -35,6 +37,23 @@ def open_teleop_page(page: Page, server: TeleopServer) -> None:
     client = next(iter(server.server.get_clients().values()))
     wait_for(lambda: client.camera.image_width > 0, "the page's camera")
     page.get_by_role("button", name="Start recording [R]").wait_for(timeout=60_000)
+
+
+@contextmanager
+def running_teleop_server(folder: Path) -> Iterator[TeleopServer]:
+    """A started teleop server recording into `folder`, on a free loopback port, over the
+    default scene with 30 food pieces (a light scene for browser tests); closed after."""
+    config = TeleopServerConfig(
+        session=SessionConfig(folder=folder, operator="browser-test"),
+        scene=SceneConfig(food_pieces=30),
+        port=0,
+    )
+    teleop = TeleopServer(config)
+    teleop.start()
+    try:
+        yield teleop
+    finally:
+        teleop.close()
 
 
 @contextmanager

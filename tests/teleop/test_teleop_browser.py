@@ -16,13 +16,13 @@ from playwright.sync_api import FloatRect, Locator, Page
 
 from collector.recording.reader import open_recording
 from collector.recording.verify import verify_recording
-from collector.sim.scene_config import SceneConfig
-from collector.teleop.server import TeleopServer, TeleopServerConfig
-from collector.teleop.session import EpisodeState, SessionConfig
+from collector.teleop.server import TeleopServer
+from collector.teleop.session import EpisodeState
 from tests.teleop_browser_helpers import (
     chromium_page,
     drag_move_arrow,
     open_teleop_page,
+    running_teleop_server,
     wait_for,
 )
 
@@ -33,15 +33,8 @@ DRAG_M = 0.08  # along the red arrow: the robot's right (+x)
 
 @pytest.fixture
 def server(tmp_path: Path) -> Iterator[TeleopServer]:
-    config = TeleopServerConfig(
-        session=SessionConfig(folder=tmp_path, operator="browser-test"),
-        scene=SceneConfig(food_pieces=30),
-        port=0,
-    )
-    teleop = TeleopServer(config)
-    teleop.start()
-    yield teleop
-    teleop.close()
+    with running_teleop_server(tmp_path) as teleop:
+        yield teleop
 
 
 @pytest.fixture

@@ -12,27 +12,23 @@ import numpy as np
 import pytest
 from playwright.sync_api import Page
 
-from collector.sim.scene_config import SceneConfig
 from collector.teleop.cup_frame import cup_angles
 from collector.teleop.jog import DEFAULT_JOG_STEP, Jog
-from collector.teleop.server import TeleopServer, TeleopServerConfig
-from collector.teleop.session import SessionConfig
-from tests.teleop_browser_helpers import chromium_page, open_teleop_page, wait_for
+from collector.teleop.server import TeleopServer
+from tests.teleop_browser_helpers import (
+    chromium_page,
+    open_teleop_page,
+    running_teleop_server,
+    wait_for,
+)
 
 VIEWPORT = {"width": 1000, "height": 640}
 
 
 @pytest.fixture
 def server(tmp_path: Path) -> Iterator[TeleopServer]:
-    config = TeleopServerConfig(
-        session=SessionConfig(folder=tmp_path, operator="browser-test"),
-        scene=SceneConfig(food_pieces=30),
-        port=0,
-    )
-    teleop = TeleopServer(config)
-    teleop.start()
-    yield teleop
-    teleop.close()
+    with running_teleop_server(tmp_path) as teleop:
+        yield teleop
 
 
 @pytest.fixture

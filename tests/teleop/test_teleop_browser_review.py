@@ -16,10 +16,14 @@ from playwright.sync_api import Locator, Page
 
 from collector.recording.reader import open_recording
 from collector.recording.verify import verify_recording
-from collector.sim.scene_config import SceneConfig
-from collector.teleop.server import TeleopServer, TeleopServerConfig
-from collector.teleop.session import EpisodeState, SessionConfig
-from tests.teleop_browser_helpers import chromium_page, open_teleop_page, wait_for
+from collector.teleop.server import TeleopServer
+from collector.teleop.session import EpisodeState
+from tests.teleop_browser_helpers import (
+    chromium_page,
+    open_teleop_page,
+    running_teleop_server,
+    wait_for,
+)
 
 VIEWPORT = {"width": 1000, "height": 800}
 PAGE_TIMEOUT_MS = 60_000  # SwiftShader on a busy machine draws a frame every few 100 ms
@@ -28,15 +32,8 @@ TRIMMED_START_FRAME = 3
 
 @pytest.fixture
 def server(tmp_path: Path) -> Iterator[TeleopServer]:
-    config = TeleopServerConfig(
-        session=SessionConfig(folder=tmp_path, operator="browser-test"),
-        scene=SceneConfig(food_pieces=30),
-        port=0,
-    )
-    teleop = TeleopServer(config)
-    teleop.start()
-    yield teleop
-    teleop.close()
+    with running_teleop_server(tmp_path) as teleop:
+        yield teleop
 
 
 @pytest.fixture
