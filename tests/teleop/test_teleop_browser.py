@@ -7,7 +7,6 @@ for one, so the drag uses few events and every wait polls the server for its con
 from __future__ import annotations
 
 import re
-from collections.abc import Iterator
 from pathlib import Path
 
 import numpy as np
@@ -19,28 +18,13 @@ from collector.recording.verify import verify_recording
 from collector.teleop.server import TeleopServer
 from collector.teleop.session import EpisodeState
 from tests.teleop_browser_helpers import (
-    chromium_page,
     drag_move_arrow,
     open_teleop_page,
-    running_teleop_server,
     wait_for,
 )
 
 ARTIFACTS = Path(__file__).resolve().parents[2] / "artifacts"
-VIEWPORT = {"width": 1000, "height": 640}
 DRAG_M = 0.08  # along the red arrow: the robot's right (+x)
-
-
-@pytest.fixture
-def server(tmp_path: Path) -> Iterator[TeleopServer]:
-    with running_teleop_server(tmp_path) as teleop:
-        yield teleop
-
-
-@pytest.fixture
-def page() -> Iterator[Page]:
-    with chromium_page(VIEWPORT) as browser_page:
-        yield browser_page
 
 
 @pytest.mark.browser

@@ -5,9 +5,6 @@ refused on the page, and with the view locked a drag off the handles leaves the 
 
 from __future__ import annotations
 
-from collections.abc import Iterator
-from pathlib import Path
-
 import numpy as np
 import pytest
 from playwright.sync_api import Page
@@ -16,25 +13,9 @@ from collector.teleop.cup_frame import cup_angles
 from collector.teleop.jog import DEFAULT_JOG_STEP, Jog
 from collector.teleop.server import TeleopServer
 from tests.teleop_browser_helpers import (
-    chromium_page,
     open_teleop_page,
-    running_teleop_server,
     wait_for,
 )
-
-VIEWPORT = {"width": 1000, "height": 640}
-
-
-@pytest.fixture
-def server(tmp_path: Path) -> Iterator[TeleopServer]:
-    with running_teleop_server(tmp_path) as teleop:
-        yield teleop
-
-
-@pytest.fixture
-def page() -> Iterator[Page]:
-    with chromium_page(VIEWPORT) as browser_page:
-        yield browser_page
 
 
 def physical_cup_m(server: TeleopServer) -> np.ndarray:

@@ -8,8 +8,6 @@ from __future__ import annotations
 
 import re
 import time
-from collections.abc import Iterator
-from pathlib import Path
 
 import pytest
 from playwright.sync_api import Locator, Page
@@ -19,27 +17,13 @@ from collector.recording.verify import verify_recording
 from collector.teleop.server import TeleopServer
 from collector.teleop.session import EpisodeState
 from tests.teleop_browser_helpers import (
-    chromium_page,
     open_teleop_page,
-    running_teleop_server,
     wait_for,
 )
 
 VIEWPORT = {"width": 1000, "height": 800}
 PAGE_TIMEOUT_MS = 60_000  # SwiftShader on a busy machine draws a frame every few 100 ms
 TRIMMED_START_FRAME = 3
-
-
-@pytest.fixture
-def server(tmp_path: Path) -> Iterator[TeleopServer]:
-    with running_teleop_server(tmp_path) as teleop:
-        yield teleop
-
-
-@pytest.fixture
-def page() -> Iterator[Page]:
-    with chromium_page(VIEWPORT) as browser_page:
-        yield browser_page
 
 
 def number_box(page: Page, label: str) -> Locator:
