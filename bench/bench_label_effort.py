@@ -29,9 +29,9 @@ from recording_bench_episode import write_episode
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # the tests' browser helper
 
+from collector.page_operator.chromium import chromium_context
 from collector.recording.types import BoxPx
 from labeler.masks import frame_boxes
-from tests.chromium import chromium_context
 
 WIDTH_PX, HEIGHT_PX = 320, 240
 STATIC_BOX = BoxPx(96, 96, 192, 168)

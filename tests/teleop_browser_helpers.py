@@ -14,10 +14,10 @@ from pathlib import Path
 import numpy as np
 from playwright.sync_api import Page
 
+from collector.page_operator.chromium import chromium_context
 from collector.teleop.handles import Handle, ring_base_rotation
 from collector.teleop.limits import quat_to_rotation
 from collector.teleop.server import TeleopServer
-from tests.chromium import chromium_context
 
 
 def wait_for(condition: Callable[[], object], what: str, timeout_s: float = 30.0) -> None:

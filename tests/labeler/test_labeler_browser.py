@@ -9,7 +9,7 @@ from pathlib import Path
 
 import pytest
 
-from tests.chromium import chromium_context
+from collector.page_operator.chromium import chromium_context
 from tests.labeler_helpers import box, labeler_server
 from tests.recording_helpers import write_episode
 

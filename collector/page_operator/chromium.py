@@ -1,4 +1,5 @@
-"""Headless Debian Chromium driven by Playwright, for the browser tests and benchmarks.
+"""Headless Debian Chromium driven by Playwright, for the page operator, the browser tests and
+benchmarks.
 
 Playwright's own browser download fails offline, so it drives the Debian
 `chromium` package with flags that keep it off the network and let SwiftShader run WebGL.

@@ -1,0 +1,5 @@
+"""`python -m collector.page_operator`: see `collector.page_operator.cli`."""
+
+from collector.page_operator.cli import main
+
+raise SystemExit(main())

@@ -1,0 +1,219 @@
+"""`PageOperator`: records demonstrations through the teleop page with the keyboard only.
+
+It does what a person at the page does, with Playwright's mouse and keyboard: it picks the
+scene's conditions in the page's Scene panel, presses R, plays the planned scoop as jog-key
+sequences (`collector.page_operator.plan`), presses R again, accepts the review's default
+trim and saves with K. It reads only the page: the status line's simulated time (to let the
+arm get where a sequence sent it) and the automatic score. Where the cup starts and where
+the bowl is it computes from the scene it chose, as `collector.sim` builds it.
+"""
+
+from __future__ import annotations
+
+import re
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+from playwright.sync_api import Page
+
+from collector.page_operator.plan import KeySequence, ScoopPacing, scoop_sequences
+from collector.sim.feeding_sim import FeedingSim
+from collector.sim.ik import SpoonIK
+from collector.sim.scene import Scene, build_scene
+from collector.sim.scene_config import SceneConfig
+from collector.sim.station import SimStation
+from collector.teleop.jog import DEFAULT_JOG_STEP
+from collector.teleop.limits import WorkspaceLimits
+
+EPISODE_KEYS = ("r", "r", "k")  # start, stop, save (the default trim accepted as shown)
+_RECORDED = re.compile(r"Recorded:\s*([\d.]+) s sim time, (\d+) frames")
+_REAL_TIME_FACTOR = re.compile(r"Real-time factor:\s*([\d.]+)")
+_SCORE = re.compile(r"Score:\s*automatic ([\d.]+)")
+
+
+@dataclass(frozen=True)
+class OperatorConfig:
+    """How the operator presses and waits."""
+
+    press_gap_ms: int = 40  # between presses of a sequence sent at once
+    settle_s: float = 0.5  # simulated seconds let pass after a sequence's moves
+    pacing: ScoopPacing = field(default_factory=ScoopPacing)
+    page_timeout_s: float = 120.0  # the longest wait for anything on the page
+
+
+@dataclass(frozen=True)
+class Conditions:
+    """What the operator picks in the page's Scene panel."""
+
+    bowl: str = "TG"
+    food: str = "granular"
+    position: str = "P1"
+    seed: int = 0
+
+
+@dataclass(frozen=True)
+class PageDemo:
+    """One demonstration recorded through the page."""
+
+    path: Path
+    conditions: Conditions
+    actions: int  # the scoop's key sequences (each several presses of one jog key)
+    episode_presses: int  # R to start, R to stop, K to save
+    refused: tuple[str, ...]  # sequences after which the page showed a refused jog
+    auto_score: float  # as the page showed it at the stop
+    frames_at_stop: int  # recorded frames at the stop, before the trim
+    wall_s: float  # from pressing R to the file in the folder
+
+
+def start_pose(scene_config: SceneConfig) -> tuple[Scene, np.ndarray, np.ndarray]:
+    """The scene as the page builds it for `scene_config`, and the cup-centre pose at the
+    arm's start configuration (position, 3x3 rotation)."""
+    scene = build_scene(scene_config)
+    station = SimStation(FeedingSim(scene))
+    pos_m, rot = SpoonIK().site_pose(station.joint_targets_rad)
+    return scene, pos_m, rot
+
+
+class PageOperator:
+    """Drives the teleop page open at `url` in `page`; its episodes land in `folder`.
+    `scene_base` is the server's scene config (the conditions the operator picks replace
+    its names)."""
+
+    def __init__(
+        self,
+        page: Page,
+        url: str,
+        folder: Path,
+        scene_base: SceneConfig,
+        config: OperatorConfig | None = None,
+    ) -> None:
+        self.page = page
+        self.url = url
+        self.folder = folder
+        self.scene_base = scene_base
+        self.config = config or OperatorConfig()
+        self._timeout_ms = self.config.page_timeout_s * 1e3
+        self._limits = WorkspaceLimits()
+
+    def open(self) -> None:
+        """Load the page and wait until its controls are drawn."""
+        self.page.goto(self.url)
+        self._start_button().wait_for(timeout=self._timeout_ms)
+
+    def record(self, conditions: Conditions) -> PageDemo:
+        """Pick `conditions` on the page and record, review and save one scoop."""
+        self._choose(conditions)
+        scene_config = SceneConfig(
+            **{
+                **self.scene_base.__dict__,
+                "bowl": conditions.bowl,
+                "food": conditions.food,
+                "position": conditions.position,
+                "seed": conditions.seed,
+            }
+        )
+        scene, pos_m, rot = start_pose(scene_config)
+        plan = scoop_sequences(scene, pos_m, rot, DEFAULT_JOG_STEP, pacing=self.config.pacing)
+        before = set(self.folder.glob("*.mcap"))
+        started_s = time.perf_counter()
+        self.page.keyboard.press(EPISODE_KEYS[0])
+        self._shown("waiting for the spoon to move")
+        refused = []
+        for sequence in plan:
+            self._play(sequence)
+            if self.page.get_by_text("Jog refused").count() > 0:
+                refused.append(sequence.what)
+        self.page.keyboard.press(EPISODE_KEYS[1])
+        self._shown("Score: automatic")
+        status = self._status()
+        score = _SCORE.search(status)
+        recorded = _RECORDED.search(status)
+        if score is None or recorded is None:
+            raise RuntimeError(f"the page's status shows no score or frames: {status!r}")
+        self._shown("Keeping frames")
+        self.page.keyboard.press(EPISODE_KEYS[2])
+        self._shown("Saved ")
+        new = self._wait_for_new_file(before)
+        return PageDemo(
+            path=new,
+            conditions=conditions,
+            actions=len(plan),
+            episode_presses=len(EPISODE_KEYS),
+            refused=tuple(refused),
+            auto_score=float(score.group(1)),
+            frames_at_stop=int(recorded.group(2)),
+            wall_s=time.perf_counter() - started_s,
+        )
+
+    def _choose(self, conditions: Conditions) -> None:
+        for label, value in (
+            ("Bowl", conditions.bowl),
+            ("Food", conditions.food),
+            ("Position", conditions.position),
+        ):
+            field_ = self._labelled(label)
+            if field_.input_value() != value:
+                field_.click(timeout=self._timeout_ms)
+                self.page.get_by_role("option", name=value, exact=True).click(
+                    timeout=self._timeout_ms
+                )
+        seed = self._labelled("Seed")
+        seed.fill(str(conditions.seed))
+        seed.press("Enter")
+        # Click on the status text to leave the box, as a person does before a shortcut
+        # (a key typed into a box is the box's, not the page's).
+        self.page.locator("p", has_text="Recorded:").first.click(timeout=self._timeout_ms)
+
+    def _labelled(self, label: str):
+        """The input of the page's control labelled `label`."""
+        label_element = self.page.locator("label", has_text=re.compile(f"^{re.escape(label)}$"))
+        return self.page.locator(f'[id="{label_element.first.get_attribute("for")}"]')
+
+    def _play(self, sequence: KeySequence) -> None:
+        """Press the sequence's key, then let the arm get there (in simulated time)."""
+        key = sequence.jog.hotkey.lower()
+        for _ in range(sequence.presses):
+            self.page.keyboard.press(key)
+            if sequence.interval_s > 0:
+                self._wait_sim(sequence.interval_s)
+            else:
+                self.page.wait_for_timeout(self.config.press_gap_ms)
+        self._wait_sim(self._travel_s(sequence) + self.config.settle_s)
+
+    def _travel_s(self, sequence: KeySequence) -> float:
+        """Simulated time the page's speed limits need for the whole sequence."""
+        step = DEFAULT_JOG_STEP
+        linear_s = sequence.presses * step.length_m / self._limits.max_speed_m_s
+        angular_s = sequence.presses * step.angle_rad / self._limits.max_angular_speed_rad_s
+        return angular_s if sequence.jog.axis.value in ("tilt", "heading", "roll") else linear_s
+
+    def _status(self) -> str:
+        return self.page.locator("p", has_text="Recorded:").first.evaluate(
+            "element => element.parentElement.innerText"
+        )
+
+    def _wait_sim(self, duration_s: float) -> None:
+        """Let `duration_s` of simulated time pass: that much wall time divided by the
+        real-time factor the page shows (its status lags the simulation when the browser is
+        busy drawing, so the shown simulated time itself is no clock to wait on)."""
+        match = _REAL_TIME_FACTOR.search(self._status())
+        factor = 1.0 if match is None else float(match.group(1))
+        self.page.wait_for_timeout(1e3 * duration_s / min(1.0, max(factor, 0.2)))
+
+    def _shown(self, text: str) -> None:
+        self.page.get_by_text(text).first.wait_for(timeout=self._timeout_ms)
+
+    def _start_button(self):
+        return self.page.get_by_role("button", name="Start recording [R]")
+
+    def _wait_for_new_file(self, before: set[Path]) -> Path:
+        deadline_s = time.monotonic() + self.config.page_timeout_s
+        while True:
+            new = sorted(set(self.folder.glob("*.mcap")) - before)
+            if new:
+                return new[-1]
+            if time.monotonic() > deadline_s:
+                raise RuntimeError(f"no new recording appeared in {self.folder}")
+            time.sleep(0.1)
