@@ -17,6 +17,8 @@ from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
 
+from playwright.sync_api import Error as PlaywrightError
+
 from collector.page_operator.chromium import chromium_context
 from collector.page_operator.operator import Conditions, PageDemo, PageOperator
 from collector.sim.scene_config import SceneConfig
@@ -122,7 +124,7 @@ def parse_args(argv: list[str] | None) -> PageRecordingConfig:
         "--food-pieces",
         type=int,
         default=defaults.food_pieces,
-        help="the server's food piece count (default: the food's own)",
+        help="the server's food piece count; None: the food's own",
     )
     parser.add_argument(
         "--operator", default=defaults.operator, help="name written into every recording"
@@ -146,7 +148,7 @@ def main(argv: list[str] | None = None) -> int:
     config = parse_args(argv)
     try:
         record_page_demos(config, on_demo=lambda demo: print(describe(demo), flush=True))
-    except (RuntimeError, ValueError) as error:
-        print(f"error: {error}", file=sys.stderr)
+    except (RuntimeError, ValueError, PlaywrightError) as error:
+        print(f"error: {str(error).splitlines()[0]}", file=sys.stderr)
         return 1
     return 0
