@@ -15,7 +15,7 @@ import time
 import numpy as np
 
 import collector  # noqa: F401  (picks the offscreen GL backend)
-from collector.expert.scoop import cup_rotation
+from collector.sim.cup_frame import cup_rotation_along
 from collector.sim.ik import SpoonIK
 from collector.sim.robot import START_QPOS_RAD
 from collector.teleop.limits import WorkspaceLimits, clamp_position, step_towards
@@ -34,7 +34,7 @@ def main() -> None:
     for update in range(arguments.updates):
         angle = 2 * np.pi * update / 240
         goal_m = np.array([0.1 * np.cos(angle), 0.5 + 0.1 * np.sin(angle), 0.12])
-        goal_rot = cup_rotation(np.array([0.0, -1.0]), np.deg2rad(20 * np.sin(angle)))
+        goal_rot = cup_rotation_along(np.array([0.0, -1.0]), np.deg2rad(20 * np.sin(angle)))
         start_s = time.perf_counter()
         pos_m, rot = step_towards(
             pos_m, rot, clamp_position(goal_m, limits), goal_rot, DT_S, limits

@@ -23,12 +23,12 @@ from collector.expert.scoop import (
     ScoopParams,
     Waypoint,
     cup_pose_at,
-    cup_rotation,
     drag_direction,
     scoop_waypoints,
 )
 from collector.recording.reader import open_recording
 from collector.recording.verify import verify_recording
+from collector.sim.cup_frame import cup_rotation_along
 from collector.sim.scene_config import SceneConfig
 from collector.teleop.session import SessionConfig, TeleopSession
 
@@ -85,7 +85,7 @@ def scoop(session: TeleopSession, params: ScoopParams) -> None:
     ticks = round(waypoints[-1].time_s / dt_s)
     for tick in range(ticks):
         pos_m, pitch_rad = cup_pose_at(waypoints, start, (tick + 1) * dt_s)
-        controller.set_goal_pose(pos_m, cup_rotation(direction, pitch_rad))
+        controller.set_goal_pose(pos_m, cup_rotation_along(direction, pitch_rad))
         session.tick()
 
 

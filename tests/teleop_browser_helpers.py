@@ -14,12 +14,12 @@ from pathlib import Path
 import numpy as np
 from playwright.sync_api import Page
 
+from collector.page_operator.chromium import chromium_context
 from collector.sim.scene_config import SceneConfig
 from collector.teleop.handles import Handle, ring_base_rotation
 from collector.teleop.limits import quat_to_rotation
 from collector.teleop.server import TeleopServer, TeleopServerConfig
 from collector.teleop.session import SessionConfig
-from tests.chromium import chromium_context
 
 
 def wait_for(condition: Callable[[], object], what: str, timeout_s: float = 30.0) -> None:
@@ -58,7 +58,8 @@ def running_teleop_server(folder: Path) -> Iterator[TeleopServer]:
 
 @contextmanager
 def chromium_page(viewport: dict[str, int]) -> Iterator[Page]:
-    """A page of a fresh headless chromium profile (`tests.chromium`: flags for SwiftShader)."""
+    """A page of a fresh headless chromium profile (`collector.page_operator.chromium`: flags
+    for SwiftShader)."""
     with (
         tempfile.TemporaryDirectory() as profile,
         chromium_context(Path(profile), viewport) as context,

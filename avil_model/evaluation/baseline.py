@@ -20,9 +20,9 @@ from typing import Protocol
 import numpy as np
 
 from avil_model.evaluation.rollout import Observation
-from collector.expert.scoop import cup_rotation
 from collector.recording.contract import JOINT_NAMES
 from collector.recording.types import BoxPx, CameraIntrinsics
+from collector.sim.cup_frame import cup_rotation_along
 from collector.sim.ik import SpoonIK
 from collector.station import Station, StationDescription
 
@@ -96,7 +96,7 @@ class BaselinePolicy:
         self.frame_period_s = 1.0 / station.camera_hz
         self._target_rad = np.array(joint_targets_rad, dtype=float)
         self._start_pos_m, _ = self._ik.site_pose(self._target_rad)
-        self._rotation = cup_rotation(
+        self._rotation = cup_rotation_along(
             np.array(self.config.tool_heading_xy), self.config.tool_pitch_rad
         )
         self._goal_m: np.ndarray | None = None

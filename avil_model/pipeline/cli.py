@@ -4,6 +4,7 @@ avil-pipeline --output pipeline                              # the paper's setup
 avil-pipeline --output pipeline --seeds 0 1 2                # three trainings, one report
 avil-pipeline --output region --region                       # demos over the table region
 avil-pipeline --output lattice --region --region-layout lattice --episodes 48
+avil-pipeline --output page --recordings recordings/page      # your own demos, no expert's
 avil-pipeline --output quick --episodes 6 --labeled-frames 300 --epochs 5 --trials 1 \\
     --bowl TG --no-distractor-test                          # a five-minute tour
 """
@@ -112,6 +113,13 @@ def parse_config(argv: Sequence[str] | None = None) -> PipelineConfig:
         "(default: %(default)s)",
     )
     parser.add_argument(
+        "--recordings",
+        type=Path,
+        metavar="FOLDER",
+        help="train on the recordings in FOLDER (from avil-collect, say) instead of making "
+        "expert demos (--episodes is then unused)",
+    )
+    parser.add_argument(
         "--ray",
         metavar="ADDRESS",
         help="run the evaluation's trials on a Ray cluster: auto or HEAD:PORT",
@@ -124,6 +132,7 @@ def parse_config(argv: Sequence[str] | None = None) -> PipelineConfig:
         region_layout=args.region_layout,
         lattice_spacing_m=args.lattice_spacing_m,
         ray_address=args.ray,
+        recordings=args.recordings,
         labeled_frames=args.labeled_frames,
         train=TrainConfig(
             recordings=Path(),

@@ -2,7 +2,9 @@
 once per seed, then one report over the seeds.
 
     pipeline/seed-N/recordings/   the paper's training set: TG bowl, granular food, P1–P3
-                                  (or the bowl over a table region, `region`)
+                                  (or the bowl over a table region, `region`); with
+                                  `recordings` set, that folder's demos instead (recorded on
+                                  the teleop page, say), shared by every seed
     pipeline/seed-N/run/          the avil-train run folder (checkpoint, curves, attention maps)
     pipeline/seed-N/eval/         the avil-eval results, report and charts of this training
     pipeline/seed-N/pipeline.md   this seed's report with how long each step took
@@ -59,10 +61,15 @@ class PipelineConfig:
     workers: int = 2  # evaluation worker processes
     ray_address: str | None = None  # run the evaluation's trials on this Ray cluster
     seeds: tuple[int, ...] = (0,)  # one whole pipeline per seed, in OUTPUT/seed-N/
+    recordings: Path | None = None  # train on these demos instead of making expert ones
 
     def __post_init__(self) -> None:
         if self.region is None and self.region_layout != DemosConfig.region_layout:
             raise ValueError(f"region layout {self.region_layout!r} needs a region (--region)")
+        if self.recordings is not None and self.region is not None:
+            raise ValueError("--region places expert demos; with --recordings there are none")
+        if self.recordings is not None and not any(_demo_paths(self.recordings)):
+            raise ValueError(f"{self.recordings}: no recordings to train on")
         if not self.seeds:
             raise ValueError("no seed to run; give at least one with --seeds")
         repeated = [seed for seed in dict.fromkeys(self.seeds) if self.seeds.count(seed) > 1]
@@ -73,6 +80,16 @@ class PipelineConfig:
         """Where one seed's demos, training, evaluation and pipeline.md go."""
         return self.output / f"seed-{seed}"
 
+    def recordings_folder(self, seed: int) -> Path:
+        """The demos one seed trains on."""
+        return self.recordings or self.seed_folder(seed) / "recordings"
+
+
+def _demo_paths(recordings: Path) -> list[Path]:
+    """The folder's finished recordings (partial files left by a crash are not demos)."""
+    paths = sorted(recordings.glob(f"*{contract.RECORDING_SUFFIX}"))
+    return [path for path in paths if not contract.is_partial(path)]
+
 
 def _timed(timings: dict[str, float], step: str, run: Callable[[], _Result]) -> _Result:
     start_s = time.perf_counter()
@@ -82,7 +99,7 @@ def _timed(timings: dict[str, float], step: str, run: Callable[[], _Result]) -> 
 
 
 def _make_demos(config: PipelineConfig, recordings: Path, seed: int) -> None:
-    if (recordings / SUMMARY_FILE).exists():
+    if config.recordings is not None or (recordings / SUMMARY_FILE).exists():
         return
     make_demos(
         DemosConfig(
@@ -98,10 +115,8 @@ def _make_demos(config: PipelineConfig, recordings: Path, seed: int) -> None:
 
 def _label(config: PipelineConfig, recordings: Path) -> int:
     """Pre-annotate every frame; verify evenly spaced frames up to `labeled_frames`."""
-    paths = sorted(recordings.glob(f"*{contract.RECORDING_SUFFIX}"))
-    paths = [path for path in paths if not contract.is_partial(path)]
     lengths = {}
-    for path in paths:
+    for path in _demo_paths(recordings):
         preannotate_from_ground_truth(recordings, path)
         with open_recording(path) as recording:
             lengths[path] = len(recording)
@@ -119,10 +134,10 @@ def run_seed(config: PipelineConfig, seed: int) -> dict[str, Any]:
     """Run (or resume) every step for one seed in its folder; write its pipeline.json and
     pipeline.md; return its record."""
     folder = config.seed_folder(seed)
-    recordings = folder / "recordings"
+    recordings = config.recordings_folder(seed)
     folder.mkdir(parents=True, exist_ok=True)
     timings: dict[str, float] = {}
-    _timed(timings, "expert demos", lambda: _make_demos(config, recordings, seed))
+    _timed(timings, "demos", lambda: _make_demos(config, recordings, seed))
     verified = _timed(timings, "labels (pre-annotate + verify)", lambda: _label(config, recordings))
     train_config = replace(
         config.train,
@@ -145,7 +160,7 @@ def run_seed(config: PipelineConfig, seed: int) -> dict[str, Any]:
     summary = _timed(timings, "evaluation grid", lambda: evaluate(evaluation, folder.name))
     record = {
         "seed": seed,
-        "episodes": config.episodes,
+        "episodes": len(_demo_paths(recordings)),
         "verified_frames": verified,
         "attention_quality": asdict(result.quality),
         "timings_s": timings,
@@ -177,7 +192,7 @@ def _write_markdown(folder: Path, records: list[dict[str, Any]], report: Path) -
     for step in records[0]["timings_s"]:
         cells = [f"{record['timings_s'][step] / 60:.1f} min" for record in records]
         lines.append(f"| {step} | " + " | ".join(cells) + " |")
-    for name, key in (("expert episodes", "episodes"), ("verified masks", "verified_frames")):
+    for name, key in (("demo episodes", "episodes"), ("verified masks", "verified_frames")):
         lines.append(f"| {name} | " + " | ".join(str(record[key]) for record in records) + " |")
     lines += ["", report.read_text()]
     (folder / MARKDOWN_FILE).write_text("\n".join(lines))

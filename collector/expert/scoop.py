@@ -22,6 +22,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from collector.sim.bowl import floor_thickness_m, inner_radius_m, rim_height_m
+from collector.sim.cup_frame import cup_rotation_along
 from collector.sim.ik import SpoonIK
 from collector.sim.scene import Scene
 from collector.station import Station
@@ -58,16 +59,6 @@ class Waypoint:
     time_s: float
     pos_m: np.ndarray
     pitch_rad: float
-
-
-def cup_rotation(direction_xy: np.ndarray, pitch_rad: float) -> np.ndarray:
-    """3x3 world rotation of the cup frame for a horizontal drag direction and a pitch."""
-    d = np.array([direction_xy[0], direction_xy[1], 0.0])
-    d /= np.linalg.norm(d)
-    up = np.array([0.0, 0.0, 1.0])
-    cup_y = np.cos(pitch_rad) * d - np.sin(pitch_rad) * up
-    cup_z = np.sin(pitch_rad) * d + np.cos(pitch_rad) * up
-    return np.column_stack([np.cross(cup_y, cup_z), cup_y, cup_z])
 
 
 def drag_direction(scene: Scene, params: ScoopParams) -> np.ndarray:
@@ -213,7 +204,7 @@ def run_scoop(
         time_s = (tick + 1) * dt_s
         pos, pitch = cup_pose_at(waypoints, start, time_s)
         pos = pos + tremor.offset_m(time_s)
-        q_target = ik.solve(q_target, pos, cup_rotation(d, pitch), dt_s)
+        q_target = ik.solve(q_target, pos, cup_rotation_along(d, pitch), dt_s)
         push = pushes.normal(0.0, params.push_rad, 6) if params.push_rad > 0 else None
         station.step(q_target, push)
         if on_tick is not None:

@@ -97,6 +97,7 @@ def config_from_arguments(arguments: argparse.Namespace) -> TeleopServerConfig:
         port=arguments.port,
         public_hosts=tuple(arguments.public_host),
         token=arguments.token,
+        sim_speed=arguments.sim_speed,
     )
 
 
@@ -132,6 +133,14 @@ def _parser() -> argparse.ArgumentParser:
         help="a name remote browsers use for this machine (repeatable)",
     )
     parser.add_argument("--operator", default="operator", help="your name, in each recording")
+    parser.add_argument(
+        "--sim-speed",
+        type=float,
+        default=TeleopServerConfig.sim_speed,
+        help="simulated seconds per wall second, in (0, 1]: below 1 the simulation runs in "
+        "slow motion, for careful teaching or a slow browser; recordings stay 30 Hz in "
+        "simulated time (default: %(default)s)",
+    )
     add_conditions_argument(parser)
     for option, default in (
         ("bowl", defaults.bowl),

@@ -18,9 +18,9 @@ from __future__ import annotations
 
 import numpy as np
 
+from collector.sim.cup_frame import cup_angles
 from collector.sim.ik import SpoonIK
 from collector.station import Station
-from collector.teleop.cup_frame import cup_angles
 from collector.teleop.limits import (
     BowlKeepOut,
     WorkspaceLimits,

@@ -250,18 +250,21 @@ def status_markdown(
     score_override: float | None = None,
     waiting_for_motion: bool = False,
     warnings: tuple[DataWarning, ...] = (),
+    sim_speed: float = 1.0,
 ) -> str:
-    """The status panel: episode state, recorded time and frames, RTF and its warning, the
-    score with the override chosen, and what spoils the data now."""
+    """The status panel: episode state, recorded time and frames, RTF (beside the slow-motion
+    speed asked for, if any) and its warning, the score with the override chosen, and what
+    spoils the data now."""
     shown_state = f"{state} (waiting for the spoon to move)" if waiting_for_motion else state
     lines = [
         f"**Episode:** {shown_state}",
         f"**Recorded:** {recording_s:.1f} s sim time, {frames} frames",
-        f"**Real-time factor:** {real_time_factor:.2f}",
+        f"**Real-time factor:** {real_time_factor:.2f}"
+        + (f" (slow motion: {sim_speed:g}×)" if sim_speed < 1 else ""),
     ]
-    if real_time_factor < 0.9:
+    if real_time_factor < 0.9 * sim_speed:
         lines.append(
-            "⚠️ **Falling behind real time**: the simulation runs slower than the clock; "
+            "⚠️ **Falling behind real time**: the simulation runs slower than asked; "
             "the recording stays exact in simulation time."
         )
     if auto_score is not None or score_override is not None:

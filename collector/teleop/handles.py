@@ -29,7 +29,7 @@ from dataclasses import dataclass
 import numpy as np
 import viser
 
-from collector.teleop.cup_frame import CupAngles, cup_angles, cup_rotation, turned
+from collector.sim.cup_frame import CupAngles, cup_angles, cup_rotation, turned
 from collector.teleop.limits import (
     WorkspaceLimits,
     clamp_angles,

@@ -14,7 +14,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from collector.teleop.cup_frame import cup_angles, cup_rotation, turned
+from collector.sim.cup_frame import cup_angles, cup_rotation, turned
 
 
 class JogAxis(enum.Enum):
@@ -24,6 +24,11 @@ class JogAxis(enum.Enum):
     PITCH = "tilt"
     HEADING = "heading"
     ROLL = "roll"
+
+    @property
+    def turns(self) -> bool:
+        """The axis is an angle of the cup, not a table axis."""
+        return self in (JogAxis.PITCH, JogAxis.HEADING, JogAxis.ROLL)
 
 
 class Jog(enum.Enum):

@@ -19,8 +19,8 @@ import mujoco
 import numpy as np
 
 from collector.sim.bowl import floor_thickness_m, rim_height_m
+from collector.sim.cup_frame import CupAngles, cup_angles, cup_rotation
 from collector.sim.scene import Scene
-from collector.teleop.cup_frame import CupAngles, cup_angles, cup_rotation
 
 
 @dataclass(frozen=True)

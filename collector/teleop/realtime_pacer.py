@@ -1,9 +1,11 @@
-"""`RealTimePacer`: hold a fixed-period loop to the wall clock when it can keep up.
+"""`RealTimePacer`: hold a fixed-step simulation loop to the wall clock when it can keep up.
 
-The simulation never skips a tick: when a tick takes longer than its period the loop just
-runs slower than real time, and the real-time factor (simulated seconds per wall second,
-over the last `window_s`) says by how much. The pacer never tries to catch up a backlog,
-which would make the arm speed up after a stall.
+Each tick advances the simulation `sim_step_s`; the pacer spaces ticks `sim_step_s / speed`
+of wall time apart, so `speed` below 1 runs the simulation in slow motion (the recording's
+clock is the simulation's, so it stays exact). The simulation never skips a tick: when a
+tick takes longer than its period the loop just runs slower than asked, and the real-time
+factor (simulated seconds per wall second, over the last `window_s`) says by how much. The
+pacer never tries to catch up a backlog, which would make the arm speed up after a stall.
 """
 
 from __future__ import annotations
@@ -15,10 +17,14 @@ import time
 class RealTimePacer:
     """Call `wait()` once per tick, after the tick's work."""
 
-    def __init__(self, period_s: float, window_s: float = 1.0) -> None:
-        self.period_s = period_s
-        self._window = collections.deque[float](maxlen=max(2, round(window_s / period_s) + 1))
-        self._deadline_s = time.perf_counter() + period_s
+    def __init__(self, sim_step_s: float, speed: float = 1.0, window_s: float = 1.0) -> None:
+        if not speed > 0:
+            raise ValueError(f"the simulation speed must be above 0; got {speed:g}")
+        self.sim_step_s = sim_step_s
+        self.speed = speed
+        self.period_s = sim_step_s / speed  # wall time between ticks
+        self._window = collections.deque[float](maxlen=max(2, round(window_s / self.period_s) + 1))
+        self._deadline_s = time.perf_counter() + self.period_s
         self._window.append(time.perf_counter())
 
     def wait(self) -> None:
@@ -33,8 +39,13 @@ class RealTimePacer:
 
     @property
     def real_time_factor(self) -> float:
-        """Simulated time per wall time over the recent ticks; 1.0 when keeping up."""
+        """Simulated time per wall time over the recent ticks; `speed` when keeping up."""
         if len(self._window) < 2:
-            return 1.0
+            return self.speed
         wall_s = self._window[-1] - self._window[0]
-        return (len(self._window) - 1) * self.period_s / wall_s if wall_s > 0 else 1.0
+        return (len(self._window) - 1) * self.sim_step_s / wall_s if wall_s > 0 else self.speed
+
+    @property
+    def falling_behind(self) -> bool:
+        """The loop runs clearly slower than asked (under 90 % of `speed`)."""
+        return self.real_time_factor < 0.9 * self.speed

@@ -25,9 +25,9 @@ import viser
 from collector.recording.catalog import delete_recording, list_recordings
 from collector.recording.recovery import RecoveryResult, recover_folder
 from collector.sim.camera_worker import CameraWorker
+from collector.sim.cup_frame import with_pitch
 from collector.sim.scene_config import SceneConfig
 from collector.teleop.access import AccessPolicy, check_token, page_url
-from collector.teleop.cup_frame import with_pitch
 from collector.teleop.gui import (
     NO_EPISODE,
     SCORE_OF_ACTION,
@@ -67,6 +67,10 @@ class TeleopServerConfig:
     view_hz: float = 30.0  # body and food poses sent to the page
     camera_view_hz: float = 5.0  # the camera image shown beside the 3D view
     status_hz: float = 4.0
+    # Simulated seconds per wall second: below 1 the arm, the food and the recording clock
+    # slow down alike, for careful teaching or a computer whose browser lags; the recording
+    # stays exact at 30 Hz of simulated time.
+    sim_speed: float = 1.0
     handles: HandlesConfig = field(default_factory=HandlesConfig)
     view_from_m: tuple[float, float, float] = (0.55, 1.05, 0.60)  # the page's first viewpoint
     view_at_m: tuple[float, float, float] = (-0.05, 0.42, 0.18)
@@ -74,6 +78,8 @@ class TeleopServerConfig:
     def __post_init__(self) -> None:
         if self.token is not None:
             check_token(self.token)
+        if not 0 < self.sim_speed <= 1:
+            raise ValueError(f"--sim-speed must be in (0, 1]; got {self.sim_speed:g}")
 
 
 class TeleopServer:
@@ -88,6 +94,8 @@ class TeleopServer:
         self.guard = RequestGuard()
         self.server = start_guarded_viser(config.host, config.port, self.guard)
         self.server.scene.set_up_direction("+z")
+        # No mesh casts a shadow (`SceneView`): the lights' shadow pass would draw for nothing.
+        self.server.scene.configure_default_lights(cast_shadow=False)
         self.server.initial_camera.position = config.view_from_m
         self.server.initial_camera.look_at = config.view_at_m
         self._actions: queue.Queue[Action | Jog] = queue.Queue()
@@ -101,7 +109,7 @@ class TeleopServer:
         self._message = recovery_markdown(self.recovered)
         self._stop = threading.Event()
         self._thread = threading.Thread(target=self._run, name="teleop-sim", daemon=True)
-        self.pacer = RealTimePacer(1.0 / self.session.station.control_hz)
+        self.pacer = RealTimePacer(1.0 / self.session.station.control_hz, self.config.sim_speed)
         self._draw_scene()
         joint_range = self.session.ik.model.jnt_range[:6]
         self.gui: TeleopGui = build_gui(
@@ -407,7 +415,7 @@ class TeleopServer:
         begin(self.gui.scene_config(self.session.scene_config))
         if self.session.scene is not scene_before:
             self._redraw_scene()
-            self.pacer = RealTimePacer(1.0 / self.session.station.control_hz)
+            self.pacer = RealTimePacer(1.0 / self.session.station.control_hz, self.config.sim_speed)
         self._snap_gizmo()
         self._sync_joint_sliders()
 
@@ -463,6 +471,7 @@ class TeleopServer:
             score_override=self.gui.score_override,
             waiting_for_motion=session.waiting_for_motion,
             warnings=tuple(session.active_warnings),
+            sim_speed=self.config.sim_speed,
         )
         self._update_review_text()
         if not session.controller.joint_goal_active:  # leave the sliders to the operator

@@ -13,7 +13,7 @@ from dataclasses import dataclass
 import numpy as np
 import viser
 
-from collector.teleop.cup_frame import cup_angles
+from collector.sim.cup_frame import cup_angles
 from collector.teleop.handles import AXIS_COLORS
 from collector.teleop.jog import DEFAULT_JOG_STEP, JOG_STEPS, Jog, JogAxis, JogStep
 from collector.teleop.limits import WorkspaceLimits

@@ -4,6 +4,7 @@ AVIL rollouts per seed, then one report over both."""
 from __future__ import annotations
 
 import json
+from dataclasses import replace
 from pathlib import Path
 
 from avil_model.config import NetworkConfig, TrainConfig
@@ -73,9 +74,22 @@ def test_tiny_pipeline_trains_and_scores_avil_against_the_baseline_per_seed(
     assert zero_shot == {"TG": False, "PS": True}
     assert all((config.output / chart).is_file() for chart in report["charts"])
     markdown = (config.output / "pipeline.md").read_text()
-    assert "| seed 0 | seed 1 |" in markdown and "| expert demos |" in markdown
+    assert "| seed 0 | seed 1 |" in markdown and "| demos |" in markdown
     assert "PS (zero-shot)" in markdown and "resample the 2 runs" in markdown
     assert (seed_0 / "pipeline.md").read_text().startswith("# avil pipeline")
+
+    # The same pipeline on demos given as a folder (as from the teleop page): no new demos.
+    own = replace(
+        config,
+        output=tmp_path / "own",
+        recordings=seed_0 / "recordings",
+        seeds=(3,),
+        grid=replace(config.grid, bowls=("TG",)),
+    )
+    (own_record,) = run_pipeline(own)["seeds"]
+    assert own_record["episodes"] == 2
+    assert not (own.output / "seed-3" / "recordings").exists()
+    assert trained_conditions(own.output / "seed-3" / "run" / "checkpoint")["bowl"] == ["TG"]
 
 
 def test_the_cli_evaluates_a_part_of_the_grid_and_refuses_an_unknown_name(
@@ -100,6 +114,8 @@ def test_the_cli_evaluates_a_part_of_the_grid_and_refuses_an_unknown_name(
         (["--seeds"], "no seed to run"),
         (["--seeds", "1", "2", "1"], "seed 1 given twice"),
         (["--region-layout", "lattice"], "needs a region (--region)"),
+        (["--recordings", str(tmp_path)], "no recordings to train on"),
+        (["--recordings", str(tmp_path), "--region"], "with --recordings there are none"),
     ):
         assert cli.main(["--output", str(tmp_path / "run"), *argv]) == cli.EXIT_BAD_INPUT
         error = capsys.readouterr().err.strip()

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 from playwright.sync_api import Page
 
-from collector.teleop.cup_frame import cup_angles
+from collector.sim.cup_frame import cup_angles
 from collector.teleop.jog import DEFAULT_JOG_STEP, Jog
 from collector.teleop.server import TeleopServer
 from tests.teleop_browser_helpers import (

@@ -6,6 +6,7 @@ import mujoco
 import numpy as np
 import pytest
 
+from collector.sim.cup_frame import cup_angles
 from collector.sim.feeding_sim import FeedingSim
 from collector.sim.ik import BRANCH_REASONS, SpoonIK
 from collector.sim.scene import build_scene
@@ -13,7 +14,6 @@ from collector.sim.scene_config import SceneConfig
 from collector.sim.spoon import CUP_CENTER_SITE
 from collector.sim.station import SimStation
 from collector.teleop.controller import TeleopController
-from collector.teleop.cup_frame import cup_angles
 from collector.teleop.limits import (
     BowlKeepOut,
     BowlRegion,

@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 import viser
 
+from collector.sim.cup_frame import CupAngles, cup_angles, cup_rotation
 from collector.sim.feeding_sim import FeedingSim
 from collector.sim.geometry import rotation_x
 from collector.sim.ik import SpoonIK
@@ -17,7 +18,6 @@ from collector.sim.scene_config import SceneConfig
 from collector.sim.spoon import CUP_CENTER_SITE
 from collector.sim.station import SimStation
 from collector.teleop.controller import TeleopController
-from collector.teleop.cup_frame import CupAngles, cup_angles, cup_rotation
 from collector.teleop.handles import (
     AXIS_COLORS,
     Handle,

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import dataclasses
+import time
 from pathlib import Path
 
 import numpy as np
@@ -26,6 +27,7 @@ from collector.teleop.gui import (
     status_markdown,
     wrapping_html,
 )
+from collector.teleop.realtime_pacer import RealTimePacer
 from collector.teleop.server import TeleopServer, TeleopServerConfig
 from collector.teleop.session import EpisodeState, SessionConfig, TeleopSession
 from tests.conditions_helpers import EXAMPLE_CONDITIONS_FILE
@@ -214,6 +216,29 @@ def test_status_and_catalog_texts(session: TeleopSession) -> None:
     assert "**Score:** override 0.7 (automatic 1)" in overridden
     waiting = status_markdown("recording", 0.0, 0, 1.0, None, "", waiting_for_motion=True)
     assert "**Episode:** recording (waiting for the spoon to move)" in waiting
+    slow = status_markdown("recording", 1.0, 30, 0.24, None, "", sim_speed=0.25)
+    assert "**Real-time factor:** 0.24 (slow motion: 0.25×)" in slow
+    assert "Falling behind" not in slow
+    assert "Falling behind" in status_markdown("recording", 1, 30, 0.2, None, "", sim_speed=0.25)
+
+
+def test_a_slow_motion_pacer_spaces_its_ticks_by_the_speed() -> None:
+    pacer = RealTimePacer(0.01, speed=0.25)
+    assert pacer.period_s == pytest.approx(0.04) and pacer.real_time_factor == 0.25
+    started_s = time.perf_counter()
+    for _ in range(10):
+        pacer.wait()
+    assert time.perf_counter() - started_s >= 10 * 0.04 * 0.9  # ticks are never early
+    assert pacer.real_time_factor <= 0.25 * 1.05
+    with pytest.raises(ValueError, match="above 0"):
+        RealTimePacer(0.01, speed=0.0)
+
+
+def test_cli_refuses_a_simulation_speed_out_of_range(capsys: pytest.CaptureFixture) -> None:
+    for speed in ("0", "1.5"):
+        assert main(["--sim-speed", speed]) == 2
+        error = capsys.readouterr().err
+        assert error == f"avil-collect: error: --sim-speed must be in (0, 1]; got {speed}\n"
 
 
 def test_cli_refuses_a_remote_host_without_the_flag(capsys: pytest.CaptureFixture) -> None:

@@ -33,13 +33,20 @@ class CupAngles:
     roll_rad: float
 
 
+def cup_rotation_along(direction_xy: np.ndarray, pitch_rad: float) -> np.ndarray:
+    """3x3 world rotation of the unrolled cup frame with its long axis over the horizontal
+    `direction_xy` (any length), tilted to `pitch_rad`; columns: cup x, y, z in the world."""
+    heading = np.array([direction_xy[0], direction_xy[1], 0.0])
+    heading /= np.linalg.norm(heading)
+    long_axis = np.cos(pitch_rad) * heading - np.sin(pitch_rad) * UP
+    normal = np.sin(pitch_rad) * heading + np.cos(pitch_rad) * UP
+    return np.column_stack([np.cross(long_axis, normal), long_axis, normal])
+
+
 def cup_rotation(angles: CupAngles) -> np.ndarray:
     """3x3 world rotation of the cup frame (columns: cup x, y, z in the world)."""
-    heading = np.array([np.cos(angles.heading_rad), np.sin(angles.heading_rad), 0.0])
-    cos_p, sin_p = np.cos(angles.pitch_rad), np.sin(angles.pitch_rad)
-    long_axis = cos_p * heading - sin_p * UP
-    normal = sin_p * heading + cos_p * UP
-    lateral = np.cross(long_axis, normal)
+    heading_xy = np.array([np.cos(angles.heading_rad), np.sin(angles.heading_rad)])
+    lateral, long_axis, normal = cup_rotation_along(heading_xy, angles.pitch_rad).T
     cos_r, sin_r = np.cos(angles.roll_rad), np.sin(angles.roll_rad)
     return np.column_stack(
         [cos_r * lateral - sin_r * normal, long_axis, sin_r * lateral + cos_r * normal]
