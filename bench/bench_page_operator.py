@@ -1,15 +1,16 @@
 """Demonstrations recorded through the teleop page by the Playwright operator: actions, wall
 time and score per demonstration.
 
-    .venv/bin/python bench/bench_page_operator.py [--episodes 3] [--food-pieces N]
+    .venv/bin/python bench/bench_page_operator.py [--episodes 3] [--food-pieces N] [--keep DIR]
 
 Starts a `TeleopServer` on a free loopback port and a headless Chromium, and records
 `--episodes` demos through the page (TG bowl, granular food, P1, P2, P3 in turn, seeds 0, 1,
 …) with `collector.page_operator`: keyboard only, R, the scoop as jog-key sequences, R,
 the default trim, K. Per demo it prints the key sequences of the scoop (plus the three
 episode keys), the wall time from R to the saved file, and the automatic score; then the
-median actions per demo, the median wall time per demo, and last the share of demos that
-score at least 0.7 (goal: at least 90 %).
+median actions per demo, the median wall time per demo, the median simulated seconds
+recorded before and after the default trim, and last the share of demos that score at
+least 0.7 (goal: at least 90 %).
 """
 
 from __future__ import annotations
@@ -20,6 +21,8 @@ import tempfile
 from pathlib import Path
 
 from collector.page_operator.cli import PageRecordingConfig, describe, record_page_demos
+from collector.recording import contract
+from collector.recording.reader import open_recording
 
 GOOD_SCORE = 0.7
 
@@ -33,18 +36,28 @@ def main() -> None:
     parser.add_argument(
         "--food-pieces", type=int, default=None, help="food pieces (default: the food's own)"
     )
+    parser.add_argument(
+        "--keep", type=Path, help="record into this folder and keep the demos (default: a temp)"
+    )
     args = parser.parse_args()
-    with tempfile.TemporaryDirectory() as folder:
+    with tempfile.TemporaryDirectory() as temp:
         config = PageRecordingConfig(
-            Path(folder), episodes=args.episodes, food_pieces=args.food_pieces
+            args.keep or Path(temp), episodes=args.episodes, food_pieces=args.food_pieces
         )
         demos = record_page_demos(config, on_demo=lambda demo: print(describe(demo), flush=True))
+        kept_frames = []
+        for demo in demos:
+            with open_recording(demo.path) as recording:
+                kept_frames.append(len(recording))
     actions = [demo.actions + demo.episode_presses for demo in demos]
     print(
         f"actions per demo: {statistics.median(d.actions for d in demos):g} key sequences "
         f"of the scoop, {statistics.median(actions):g} with R, R and K (goal <= 8)"
     )
     print(f"wall time per demo: {statistics.median(d.wall_s for d in demos):.0f} s (median)")
+    at_stop_s = statistics.median(d.frames_at_stop for d in demos) / contract.DEFAULT_CAMERA_HZ
+    kept_s = statistics.median(kept_frames) / contract.DEFAULT_CAMERA_HZ
+    print(f"simulated time per demo: {at_stop_s:.1f} s at the stop, {kept_s:.1f} s kept (median)")
     good = sum(demo.auto_score >= GOOD_SCORE for demo in demos)
     print(f"demos scoring >= {GOOD_SCORE:g}: {good}/{len(demos)} = {100 * good / len(demos):.0f} %")
 

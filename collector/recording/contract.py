@@ -117,6 +117,9 @@ METADATA_OUTCOME = "avil.outcome"
 from a damaged recording keeps it (its frame count is then the writer's, lost frames included)."""
 KEY_END_STATUS = "end_status"  # one of END_STATUSES
 KEY_FRAME_COUNT = "frame_count"
+# The writer's number of the file's first frame (a trimmed recording keeps its source's
+# numbers); absent: 0.
+KEY_FIRST_FRAME = "first_frame"
 KEY_SCORE = "score"  # the automatic success score (1 / 0.7 / 0); absent when unknown
 KEY_SCORE_OVERRIDE = "score_override"  # the operator's correction; absent when none
 END_STATUS_COMPLETED = "completed"

@@ -42,11 +42,11 @@ def ranges_of(frame_indices: Iterable[int]) -> tuple[FrameRange, ...]:
     return tuple(ranges)
 
 
-def missing_ranges(kept: Iterable[int], frame_count: int) -> tuple[FrameRange, ...]:
-    """The runs of indices in 0..frame_count-1 that are not in `kept`: the gaps between the
-    kept ones, so the time is in the number of kept frames, whatever `frame_count` says."""
+def missing_ranges(kept: Iterable[int], frame_count: int, first: int = 0) -> tuple[FrameRange, ...]:
+    """The runs of indices in first..frame_count-1 that are not in `kept`: the gaps between
+    the kept ones, so the time is in the number of kept frames, whatever `frame_count` says."""
     ranges: list[FrameRange] = []
-    next_expected = 0
+    next_expected = first
     for index in sorted(set(kept)):
         if index >= frame_count:
             break

@@ -77,6 +77,7 @@ class RecordingMetadata:
     recorded_frame_count: int | None
     outcome: Outcome | None  # None when not scored, interrupted, or recovered from a partial
     recovery: RecoveryInfo | None  # None unless the file was rebuilt by recovery
+    first_frame_number: int = 0  # the writer's number of frame 0: above 0 once trimmed
 
     @property
     def recovered(self) -> bool:
@@ -130,9 +131,14 @@ def start_records(info: EpisodeInfo) -> dict[str, dict[str, str]]:
     }
 
 
-def outcome_record(end_status: str, frame_count: int, outcome: Outcome | None) -> dict[str, str]:
-    """The `METADATA_OUTCOME` record written at a clean close."""
+def outcome_record(
+    end_status: str, frame_count: int, outcome: Outcome | None, first_frame: int = 0
+) -> dict[str, str]:
+    """The `METADATA_OUTCOME` record written at a clean close (or by a trim, which keeps the
+    frames numbered from `first_frame`)."""
     record = {c.KEY_END_STATUS: end_status, c.KEY_FRAME_COUNT: str(frame_count)}
+    if first_frame:
+        record[c.KEY_FIRST_FRAME] = str(first_frame)
     if outcome is not None:
         record[c.KEY_SCORE] = repr(float(outcome.score))
         if outcome.score_override is not None:
@@ -221,6 +227,9 @@ def parse_metadata(records: Mapping[str, Mapping[str, str]], path: Path) -> Reco
         else field(c.METADATA_OUTCOME, c.KEY_FRAME_COUNT, int),
         outcome=outcome,
         recovery=_recovery_info(records, path),
+        first_frame_number=0
+        if end is None or c.KEY_FIRST_FRAME not in end
+        else field(c.METADATA_OUTCOME, c.KEY_FIRST_FRAME, int),
     )
 
 

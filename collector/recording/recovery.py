@@ -255,8 +255,9 @@ def _copy_salvaged(scan: Salvage, output: IO[bytes], path: Path) -> _Copied:
         kept.append(contract.frame_index_at(info.log_time_start_ns, log_time_ns, info.camera_hz))
     if not kept:
         raise RecordingError(path, "holds no complete frame to recover; left in place")
-    frame_count = max(kept[-1] + 1, metadata.recorded_frame_count or 0)
-    lost = missing_ranges(kept, frame_count)
+    first = metadata.first_frame_number  # frames before it were trimmed off, not lost
+    frame_count = max(kept[-1] + 1, first + (metadata.recorded_frame_count or 0))
+    lost = missing_ranges(kept, frame_count, first)
     writer.add_metadata(contract.METADATA_RECOVERY, recovery_record(path.name, lost))
     writer.finish()
     return _Copied(len(kept), lost)

@@ -6,8 +6,9 @@ recording keeps the camera's cadence in simulation time and the frames' numbers
 (`Recording.frame_number`: its first frame is number A), and passes `verify_recording`. The
 calibration messages among them are copied too, and one is made from the camera metadata at
 the first frame kept when the source has none there. The metadata records are copied, the
-outcome's with the new frame count and, when one is given, a new outcome (the operator's
-score override).
+outcome's with the new frame count, the number of its first frame (so a recovery of the
+trimmed file later counts lost frames from there) and, when one is given, a new outcome (the
+operator's score override).
 
 A saved file is never modified in place: the trimmed copy is written beside the output as
 `<name>.mcap.trimming.tmp`, synced, checked to open with the frames expected, and renamed
@@ -15,8 +16,8 @@ over the output, then the folder is synced. A crash leaves the old file whole (a
 the temporary file, which the next trim of that file overwrites).
 
 Only recordings closed by their writer are trimmed: a partial file is to be recovered first,
-a damaged one too, and a recovered one names its lost frames from frame 0 on, which a trim
-would break.
+a damaged one too, and a recovered one names its lost frames, which a trim would have to
+renumber.
 """
 
 from __future__ import annotations
@@ -72,6 +73,7 @@ def trim_recording(
         first_ns, last_ns = recording.timestamp_ns(first_frame), recording.timestamp_ns(last_frame)
         metadata = recording.metadata
         camera = recording.camera
+        first_number = recording.frame_number(first_frame)
     end_status = metadata.end_status
     assert end_status is not None  # a file closed by its writer has its outcome record
     kept_outcome = metadata.outcome if outcome is None else outcome
@@ -131,7 +133,8 @@ def trim_recording(
                     message.sequence,
                 )
             writer.add_metadata(
-                contract.METADATA_OUTCOME, outcome_record(end_status, frames, kept_outcome)
+                contract.METADATA_OUTCOME,
+                outcome_record(end_status, frames, kept_outcome, first_number),
             )
             writer.finish()
             copy.flush()
@@ -150,9 +153,7 @@ def _check_trimmable(recording: Recording, first_frame: int, last_frame: int) ->
     if contract.is_partial(path):
         raise RecordingError(path, "is a partial file: recover it first (avil-recordings recover)")
     if recording.metadata.recovered:
-        raise RecordingError(
-            path, "is a recovered file: its lost frames are named from frame 0; not trimmed"
-        )
+        raise RecordingError(path, "is a recovered file: it names its lost frames; not trimmed")
     chunks = recording.check_chunks()
     if not chunks.ok:
         raise RecordingError(path, f"{chunks.describe()}: recover it first")

@@ -72,13 +72,15 @@ def _declaration_problems(recording: Recording) -> list[str]:
 
 
 def _cadence_problems(recording: Recording) -> list[str]:
-    """Frame k at its exact log time; a recovered file's frame indices start at 0 and skip
-    the lost ones, any other file's follow on from its first frame."""
+    """Frame k at its exact log time; a recovered file's frame indices start at its first
+    frame's number (0 unless it was trimmed before) and skip the lost ones, any other file's
+    follow on from its first frame."""
     info = recording.metadata.info
     start_ns, camera_hz = info.log_time_start_ns, info.camera_hz
     lost = _lost_frame_ranges(recording)
     expected_indices = _indices_skipping(
-        0 if lost is not None else recording.frame_number(0), lost or ()
+        recording.metadata.first_frame_number if lost is not None else recording.frame_number(0),
+        lost or (),
     )
     for position, expected_index in zip(range(len(recording)), expected_indices, strict=False):
         expected_ns = contract.frame_log_time_ns(start_ns, expected_index, camera_hz)

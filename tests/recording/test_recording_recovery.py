@@ -15,6 +15,7 @@ from collector.recording import codecs, contract
 from collector.recording.frame_ranges import FrameRange
 from collector.recording.reader import open_recording
 from collector.recording.recovery import recover_damaged, recover_folder, recover_partial
+from collector.recording.trim import trim_recording
 from collector.recording.types import RecordingError
 from collector.recording.verify import verify_recording
 from collector.recording.writer import EpisodeWriter
@@ -204,6 +205,31 @@ def test_a_recovered_recording_counts_its_lost_frames_against_the_writers_count(
     assert {n for r in result.lost_frame_ranges for n in range(r.first, r.last + 1)} == (
         frames_of_chunk_3
     )
+
+
+def test_a_damaged_trimmed_recording_names_as_lost_only_frames_it_held(
+    tmp_path: Path, long_episode: tuple[bytes, bytes]
+) -> None:
+    path = tmp_path / "episode.mcap"
+    path.write_bytes(long_episode[1])
+    trim_recording(path, 20, 79)
+    trimmed = path.read_bytes()
+    layout = recording_layout(trimmed, 90)
+    assert len(layout.chunks) >= 3
+    with open_recording(path) as recording:
+        assert recording.metadata.first_frame_number == 20 == recording.frame_number(0)
+    middle = len(layout.chunks) // 2
+    path.write_bytes(flipped(trimmed, [(layout.chunks[middle].end - 10, 1)]))
+
+    result = recover_damaged(path)
+
+    lost = {n for r in result.lost_frame_ranges for n in range(r.first, r.last + 1)}
+    intact = layout.frames_in(set(range(len(layout.chunks))) - {middle})
+    assert lost == set(layout.frame_chunks) - intact and lost and min(lost) > 20
+    assert verify_recording(path).problems == ()
+    with open_recording(path) as recording:
+        metadata = recording.metadata
+        assert metadata.recorded_frame_count == 60 == len(recording) + metadata.recovery.frames_lost
 
 
 def test_the_tail_after_the_last_frame_kept_counts_as_lost_when_the_writer_counted_it(
