@@ -17,7 +17,11 @@ ACTION_GOAL = 8  # drags or key sequences of the scoop, from the start pose to t
 
 @pytest.mark.browser
 def test_the_operator_records_a_trimmed_scoop_through_the_page(tmp_path: Path) -> None:
-    config = PageRecordingConfig(tmp_path, episodes=1, positions=("P1",), food_pieces=30)
+    # Faster than the operator's default slow motion: the test checks the path through the
+    # page, not the demo's pace.
+    config = PageRecordingConfig(
+        tmp_path, episodes=1, positions=("P1",), food_pieces=30, sim_speed=0.25
+    )
     (demo,) = record_page_demos(config)
     report = verify_recording(demo.path)
     assert report.ok, report.problems
