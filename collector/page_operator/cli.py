@@ -40,10 +40,10 @@ class PageRecordingConfig:
     first_seed: int = 0
     food_pieces: int | None = None  # None: the food's own count
     operator: str = "page-operator"  # the name written into every recording
-    # The server's slow motion: headless Chromium draws the page on the CPU and takes about a
-    # second per key press on 2 cores, which at full speed would stretch a scoop of ~10 s
-    # over minutes of simulated time; at 0.1 the presses come as fast, in simulated time,
-    # as a person's on a page that keeps up.
+    # The server's slow motion: headless Chromium draws the page on the CPU and answers a
+    # key press slowly, so at full speed the arm would wait between presses for most of a
+    # demo; at 0.1 the presses come about as fast, in simulated time, as a person's on a
+    # page that keeps up (decision 029).
     sim_speed: float = 0.1
 
     def conditions(self, episode: int) -> Conditions:
