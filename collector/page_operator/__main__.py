@@ -2,4 +2,5 @@
 
 from collector.page_operator.cli import main
 
-raise SystemExit(main())
+if __name__ == "__main__":
+    raise SystemExit(main())
