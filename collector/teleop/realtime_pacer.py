@@ -44,8 +44,3 @@ class RealTimePacer:
             return self.speed
         wall_s = self._window[-1] - self._window[0]
         return (len(self._window) - 1) * self.sim_step_s / wall_s if wall_s > 0 else self.speed
-
-    @property
-    def falling_behind(self) -> bool:
-        """The loop runs clearly slower than asked (under 90 % of `speed`)."""
-        return self.real_time_factor < 0.9 * self.speed
