@@ -109,7 +109,7 @@ class TeleopServer:
         self._message = recovery_markdown(self.recovered)
         self._stop = threading.Event()
         self._thread = threading.Thread(target=self._run, name="teleop-sim", daemon=True)
-        self.pacer = RealTimePacer(1.0 / self.session.station.control_hz, self.config.sim_speed)
+        self.pacer = self._new_pacer()
         self._draw_scene()
         joint_range = self.session.ik.model.jnt_range[:6]
         self.gui: TeleopGui = build_gui(
@@ -409,13 +409,17 @@ class TeleopServer:
             self.gui.review_image.image = review.frame_rgb(frame)
             self._review_frame_shown = frame
 
+    def _new_pacer(self) -> RealTimePacer:
+        """A pacer for the station's control rate at the configured speed."""
+        return RealTimePacer(1.0 / self.session.station.control_hz, self.config.sim_speed)
+
     def _restart(self, begin: Callable[[SceneConfig], object]) -> None:
         """Run `begin(scene_config)` (a reset or a start) and redraw if the scene changed."""
         scene_before = self.session.scene
         begin(self.gui.scene_config(self.session.scene_config))
         if self.session.scene is not scene_before:
             self._redraw_scene()
-            self.pacer = RealTimePacer(1.0 / self.session.station.control_hz, self.config.sim_speed)
+            self.pacer = self._new_pacer()
         self._snap_gizmo()
         self._sync_joint_sliders()
 
