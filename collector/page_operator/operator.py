@@ -25,9 +25,14 @@ from collector.sim.ik import SpoonIK
 from collector.sim.scene import Scene, build_scene
 from collector.sim.scene_config import SceneConfig
 from collector.sim.station import SimStation
+from collector.teleop.gui import SHORTCUTS, Action
 from collector.teleop.limits import WorkspaceLimits
 
-EPISODE_KEYS = ("r", "r", "k")  # start, stop, save (the default trim accepted as shown)
+_HOTKEYS = {shortcut.action: shortcut.hotkey.lower() for shortcut in SHORTCUTS}
+# Start, stop, save (the default trim accepted as shown): the page's own shortcuts.
+EPISODE_KEYS = tuple(
+    _HOTKEYS[action] for action in (Action.TOGGLE_RECORDING, Action.TOGGLE_RECORDING, Action.SAVE)
+)
 _RECORDED = re.compile(r"Recorded:\s*([\d.]+) s sim time, (\d+) frames")
 _REAL_TIME_FACTOR = re.compile(r"Real-time factor:\s*([\d.]+)")
 _SCORE = re.compile(r"Score:\s*automatic ([\d.]+)")
