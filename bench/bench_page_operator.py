@@ -9,7 +9,8 @@ Starts a `TeleopServer` on a free loopback port and a headless Chromium, and rec
 the default trim, K. Per demo it prints the key sequences of the scoop (plus the three
 episode keys), the wall time from R to the saved file, and the automatic score; then the
 median actions per demo, the median wall time per demo, the median simulated seconds
-recorded before and after the default trim, and last the share of demos that score at
+recorded before and after the default trim, the median share of the kept frames between
+which the arm stands still, and last the share of demos that score at
 least 0.7 (goal: at least 90 %).
 """
 
@@ -20,8 +21,11 @@ import statistics
 import tempfile
 from pathlib import Path
 
+import numpy as np
+
 from collector.page_operator.cli import PageRecordingConfig, describe, record_page_demos
 from collector.recording import contract
+from collector.recording.arm_motion import still_share
 from collector.recording.reader import open_recording
 
 GOOD_SCORE = 0.7
@@ -45,10 +49,13 @@ def main() -> None:
             args.keep or Path(temp), episodes=args.episodes, food_pieces=args.food_pieces
         )
         demos = record_page_demos(config, on_demo=lambda demo: print(describe(demo), flush=True))
-        kept_frames = []
+        kept_frames, still = [], []
         for demo in demos:
             with open_recording(demo.path) as recording:
                 kept_frames.append(len(recording))
+                still.append(
+                    still_share(np.array([f.joint_positions_rad for f in recording.iter_frames()]))
+                )
     actions = [demo.actions + demo.episode_presses for demo in demos]
     print(
         f"actions per demo: {statistics.median(d.actions for d in demos):g} key sequences "
@@ -58,6 +65,9 @@ def main() -> None:
     at_stop_s = statistics.median(d.frames_at_stop for d in demos) / contract.DEFAULT_CAMERA_HZ
     kept_s = statistics.median(kept_frames) / contract.DEFAULT_CAMERA_HZ
     print(f"simulated time per demo: {at_stop_s:.1f} s at the stop, {kept_s:.1f} s kept (median)")
+    print(
+        f"arm standing still between {100 * statistics.median(still):.0f} % of kept frames (median)"
+    )
     good = sum(demo.auto_score >= GOOD_SCORE for demo in demos)
     print(f"demos scoring >= {GOOD_SCORE:g}: {good}/{len(demos)} = {100 * good / len(demos):.0f} %")
 

@@ -2,11 +2,14 @@
 
 It does what a person at the page does, with Playwright's mouse and keyboard: it picks the
 scene's conditions in the page's Scene panel, presses R, plays the planned scoop as jog-key
-sequences (`collector.page_operator.plan`), picking each sequence's jog step in the page's
-dropdown, presses R again, accepts the review's default trim and saves with K. It reads
-only the page: the status line's real-time factor (to let the arm get where a sequence sent
-it) and the automatic score. Where the cup starts and where
-the bowl is it computes from the scene it chose, as `collector.sim` builds it.
+sequences (`collector.page_operator.plan`), picking each sequence's jog step and speed in
+the page's dropdowns, presses R again, accepts the review's default trim and saves with K.
+The page queues the presses and goes through them at the jog speed; the operator presses
+as a person tapping a key does, keeping a little motion queued ahead of the arm
+(`OperatorConfig.lead_s`), so the arm never stops between steps or legs. It reads only the
+page: the status line's real-time factor (to know how long the queued steps take) and the
+automatic score. Where the cup starts and where the bowl is it computes from the scene it
+chose, as `collector.sim` builds it.
 """
 
 from __future__ import annotations
@@ -19,14 +22,13 @@ from pathlib import Path
 import numpy as np
 from playwright.sync_api import Page
 
-from collector.page_operator.plan import KeySequence, ScoopPacing, scoop_sequences
+from collector.page_operator.plan import KeySequence, ScoopJogs, scoop_sequences
 from collector.sim.feeding_sim import FeedingSim
 from collector.sim.ik import SpoonIK
 from collector.sim.scene import Scene, build_scene
 from collector.sim.scene_config import SceneConfig
 from collector.sim.station import SimStation
 from collector.teleop.gui import SHORTCUTS, Action
-from collector.teleop.limits import WorkspaceLimits
 
 _HOTKEYS = {shortcut.action: shortcut.hotkey.lower() for shortcut in SHORTCUTS}
 # Start, stop, save (the default trim accepted as shown): the page's own shortcuts.
@@ -42,9 +44,9 @@ _SCORE = re.compile(r"Score:\s*automatic ([\d.]+)")
 class OperatorConfig:
     """How the operator presses and waits."""
 
-    press_gap_ms: int = 40  # between presses of a sequence sent at once
-    settle_s: float = 0.25  # simulated seconds let pass after a sequence's moves
-    pacing: ScoopPacing = field(default_factory=ScoopPacing)
+    lead_s: float = 1.0  # simulated seconds of queued jog kept ahead of the arm
+    settle_s: float = 0.25  # simulated seconds let pass after the last step, before the stop
+    jogs: ScoopJogs = field(default_factory=ScoopJogs)
     page_timeout_s: float = 120.0  # the longest wait for anything on the page
 
 
@@ -100,7 +102,7 @@ class PageOperator:
         self.scene_base = scene_base
         self.config = config or OperatorConfig()
         self._timeout_ms = self.config.page_timeout_s * 1e3
-        self._limits = WorkspaceLimits()
+        self._arm_done_s = 0.0  # when (perf_counter) the arm ends the steps queued so far
 
     def open(self) -> None:
         """Load the page and wait until its controls are drawn."""
@@ -120,7 +122,7 @@ class PageOperator:
             }
         )
         scene, pos_m, rot = start_pose(scene_config)
-        plan = scoop_sequences(scene, pos_m, rot, pacing=self.config.pacing)
+        plan = scoop_sequences(scene, pos_m, rot, jogs=self.config.jogs)
         before = set(self.folder.glob("*.mcap"))
         started_s = time.perf_counter()
         self.page.keyboard.press(EPISODE_KEYS[0])
@@ -130,6 +132,7 @@ class PageOperator:
             self._play(sequence)
             if self.page.get_by_text("Jog refused").count() > 0:
                 refused.append(sequence.what)
+        self._wait_until(self._arm_done_s + self.config.settle_s / self._real_time_factor())
         self.page.keyboard.press(EPISODE_KEYS[1])
         self._shown("Score: automatic")
         status = self._status()
@@ -183,25 +186,22 @@ class PageOperator:
         return self.page.locator(f'[id="{label_element.first.get_attribute("for")}"]')
 
     def _play(self, sequence: KeySequence) -> None:
-        """Pick the sequence's step, press its key, then let the arm get there (in simulated
-        time)."""
+        """Pick the sequence's step and speed and press its key, each press once the queued
+        steps are down to `lead_s` of motion (in simulated time)."""
         self._pick("Jog step", sequence.step.label)
+        self._pick("Jog speed", sequence.speed.label)
         key = sequence.jog.hotkey.lower()
         factor = self._real_time_factor()
+        step_wall_s = sequence.speed.duration_s(sequence.jog, sequence.step) / factor
         for _ in range(sequence.presses):
+            self._wait_until(self._arm_done_s - self.config.lead_s / factor)
             self.page.keyboard.press(key)
-            if sequence.interval_s > 0:
-                self._wait_sim(sequence.interval_s, factor)
-            else:
-                self.page.wait_for_timeout(self.config.press_gap_ms)
-        self._wait_sim(self._travel_s(sequence) + self.config.settle_s, factor)
+            self._arm_done_s = max(self._arm_done_s, time.perf_counter()) + step_wall_s
 
-    def _travel_s(self, sequence: KeySequence) -> float:
-        """Simulated time the page's speed limits need for the whole sequence."""
-        step = sequence.step
-        if sequence.jog.axis.turns:
-            return sequence.presses * step.angle_rad / self._limits.max_angular_speed_rad_s
-        return sequence.presses * step.length_m / self._limits.max_speed_m_s
+    def _wait_until(self, perf_counter_s: float) -> None:
+        wait_s = perf_counter_s - time.perf_counter()
+        if wait_s > 0:
+            self.page.wait_for_timeout(1e3 * wait_s)
 
     def _status(self) -> str:
         return self.page.locator("p", has_text="Recorded:").first.evaluate(
@@ -214,10 +214,6 @@ class PageOperator:
         no clock to wait on, while the factor, an average over a second, moves slowly."""
         match = _REAL_TIME_FACTOR.search(self._status())
         return 1.0 if match is None else min(1.0, max(float(match.group(1)), 0.01))
-
-    def _wait_sim(self, duration_s: float, real_time_factor: float) -> None:
-        """Let `duration_s` of simulated time pass at `real_time_factor`."""
-        self.page.wait_for_timeout(1e3 * duration_s / real_time_factor)
 
     def _shown(self, text: str) -> None:
         self.page.get_by_text(text).first.wait_for(timeout=self._timeout_ms)

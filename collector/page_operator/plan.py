@@ -6,7 +6,9 @@ direction (`ScoopParams.heading_offset_rad`), then each leg becomes the presses 
 key, rounded to whole steps. A key sequence is several presses of one key at one jog step;
 the keys move along the table axes, so the approach takes one sequence per axis. As a
 person would, every leg takes the coarse step but the drag through the food, which takes
-the finer one.
+the finer one, and the legs through the air (over the bowl, tilting in, down to above the
+rim, the lift) the fast jog speed, those through the food the default one. The page goes
+through the presses at the jog speed picked, without stopping between them.
 """
 
 from __future__ import annotations
@@ -18,31 +20,28 @@ import numpy as np
 from collector.expert.scoop import ScoopParams, drag_direction, scoop_waypoints
 from collector.sim.cup_frame import cup_angles
 from collector.sim.scene import Scene
-from collector.teleop.jog import JOG_STEPS, Jog, JogStep
+from collector.teleop.jog import DEFAULT_JOG_SPEED, JOG_SPEEDS, JOG_STEPS, Jog, JogSpeed, JogStep
 
 
 @dataclass(frozen=True)
 class KeySequence:
-    """`presses` presses of one jog key at `step`, `interval_s` of simulated time apart (0: at
-    once)."""
+    """`presses` presses of one jog key at `step`, gone through at `speed`."""
 
     jog: Jog
     step: JogStep
+    speed: JogSpeed
     presses: int
-    interval_s: float
     what: str
 
 
 @dataclass(frozen=True)
-class ScoopPacing:
-    """The jog steps, and the simulated seconds between presses of the legs that touch the
-    food."""
+class ScoopJogs:
+    """The jog steps and speeds of the legs."""
 
-    coarse_step: JogStep = JOG_STEPS[-1]  # over the bowl, tilt in, down into it, tip up, lift
+    coarse_step: JogStep = JOG_STEPS[-1]  # every leg but the drag
     drag_step: JogStep = JOG_STEPS[-2]
-    drag_interval_s: float = 0.3
-    tilt_up_interval_s: float = 0.2
-    lift_interval_s: float = 0.2
+    air_speed: JogSpeed = JOG_SPEEDS[-1]  # over the bowl, tilt in, down to above the rim, lift
+    food_speed: JogSpeed = DEFAULT_JOG_SPEED  # into the food, the drag, the tip up
 
 
 def along_heading(scene: Scene, heading_rad: float, params: ScoopParams) -> ScoopParams:
@@ -54,14 +53,14 @@ def along_heading(scene: Scene, heading_rad: float, params: ScoopParams) -> Scoo
 
 
 def _sequence(
-    delta: float, step: JogStep, plus: Jog, minus: Jog, interval_s: float, what: str
+    delta: float, step: JogStep, speed: JogSpeed, plus: Jog, minus: Jog, what: str
 ) -> list[KeySequence]:
     """Presses of `plus` (or `minus`, for a negative `delta`) closest to `delta`: metres for
     a table axis, radians for the tilt."""
     presses = round(abs(delta) / (step.angle_rad if plus.axis.turns else step.length_m))
     if presses == 0:
         return []
-    return [KeySequence(plus if delta > 0 else minus, step, presses, interval_s, what)]
+    return [KeySequence(plus if delta > 0 else minus, step, speed, presses, what)]
 
 
 def scoop_sequences(
@@ -69,42 +68,36 @@ def scoop_sequences(
     start_pos_m: np.ndarray,
     start_rot: np.ndarray,
     params: ScoopParams | None = None,
-    pacing: ScoopPacing | None = None,
+    jogs: ScoopJogs | None = None,
 ) -> list[KeySequence]:
     """The key sequences from the cup at (`start_pos_m`, `start_rot`) through the expert's
-    scoop of `scene`'s bowl: over the entry point, tilt, down to the floor, drag, tip up,
-    lift."""
-    pacing = pacing or ScoopPacing()
+    scoop of `scene`'s bowl: over the entry point, tilt, down to above the rim, into the
+    food, drag, tip up, lift."""
+    jogs = jogs or ScoopJogs()
     start = cup_angles(start_rot)
     params = along_heading(scene, start.heading_rad, params or ScoopParams())
     approach, low, drag_end, tipped, lift, _hold = scoop_waypoints(scene, params)
     d = drag_direction(scene, params)
     drag_axis = int(np.argmax(np.abs(d)))
     along = (Jog.RIGHT, Jog.LEFT) if drag_axis == 0 else (Jog.AWAY, Jog.TOWARDS)
-    coarse, fine = pacing.coarse_step, pacing.drag_step
+    air = (jogs.coarse_step, jogs.air_speed)
+    food = (jogs.coarse_step, jogs.food_speed)
+    tilt, height = (Jog.TIP_DOWN, Jog.TIP_UP), (Jog.UP, Jog.DOWN)
+    down = _sequence(approach.pos_m[2] - start_pos_m[2], *air, *height, "down")
+    above_z_m = start_pos_m[2] + sum(s.jog.sign * s.presses * s.step.length_m for s in down)
     return [
-        *_sequence(approach.pos_m[0] - start_pos_m[0], coarse, Jog.RIGHT, Jog.LEFT, 0, "over"),
-        *_sequence(approach.pos_m[1] - start_pos_m[1], coarse, Jog.AWAY, Jog.TOWARDS, 0, "over"),
-        *_sequence(
-            approach.pitch_rad - start.pitch_rad, coarse, Jog.TIP_DOWN, Jog.TIP_UP, 0, "tilt in"
-        ),
-        *_sequence(low.pos_m[2] - start_pos_m[2], coarse, Jog.UP, Jog.DOWN, 0, "enter"),
+        *_sequence(approach.pos_m[0] - start_pos_m[0], *air, Jog.RIGHT, Jog.LEFT, "over"),
+        *_sequence(approach.pos_m[1] - start_pos_m[1], *air, Jog.AWAY, Jog.TOWARDS, "over"),
+        *_sequence(approach.pitch_rad - start.pitch_rad, *air, *tilt, "tilt in"),
+        *down,
+        *_sequence(low.pos_m[2] - above_z_m, *food, *height, "enter"),
         *_sequence(
             drag_end.pos_m[drag_axis] - low.pos_m[drag_axis],
-            fine,
+            jogs.drag_step,
+            jogs.food_speed,
             *along,
-            pacing.drag_interval_s,
             "drag",
         ),
-        *_sequence(
-            tipped.pitch_rad - approach.pitch_rad,
-            coarse,
-            Jog.TIP_DOWN,
-            Jog.TIP_UP,
-            pacing.tilt_up_interval_s,
-            "tip up",
-        ),
-        *_sequence(
-            lift.pos_m[2] - low.pos_m[2], coarse, Jog.UP, Jog.DOWN, pacing.lift_interval_s, "lift"
-        ),
+        *_sequence(tipped.pitch_rad - approach.pitch_rad, *food, *tilt, "tip up"),
+        *_sequence(lift.pos_m[2] - low.pos_m[2], *air, *height, "lift"),
     ]

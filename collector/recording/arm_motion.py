@@ -42,3 +42,14 @@ def idle_tail_start(joints_rad: np.ndarray) -> int:
     away = np.abs(joints - joints[-1]).max(axis=1) > ARM_STILL_TOLERANCE_RAD
     moving = np.flatnonzero(away)
     return int(moving[-1]) + 1 if moving.size else 0
+
+
+def still_share(joints_rad: np.ndarray) -> float:
+    """The share of consecutive frame pairs of (frames, joints) between which no joint moves
+    by more than the tolerance: how much of a demonstration stands still. 0 for under two
+    frames."""
+    joints = np.asarray(joints_rad, dtype=float)
+    if len(joints) < 2:
+        return 0.0
+    steps = np.abs(np.diff(joints, axis=0)).max(axis=1)
+    return float(np.mean(steps <= ARM_STILL_TOLERANCE_RAD))

@@ -12,9 +12,17 @@ become the pose it holds (its joint targets' forward kinematics), and `hold_reas
 until a later goal moves it again. A joint goal (the fine-adjustment sliders) takes over
 until the next pose goal: the joints then move straight to it, speed-limited, and the
 commanded pose follows them by forward kinematics.
+
+Jog steps queue (`queue_goal_pose`): each is a goal of its own, reached in order at the speed
+it was queued with, and the next one becomes the goal in the tick the command reaches the
+last, so a run of steps is one motion without stops and never cuts a corner between two
+axes. A pose goal from the handles or a joint goal drops the queue.
 """
 
 from __future__ import annotations
+
+from collections import deque
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -29,10 +37,34 @@ from collector.teleop.limits import (
     clamp_rotation,
     position_violation,
     step_towards,
+    turn_rad,
 )
 
 _MOVED_M = 1e-6  # a command step at least this long (or turn, in rad) ends a hold
 _MOVED_RAD = 1e-6
+_REACHED_M = 1e-7  # the command is at its goal within this (and within `_REACHED_RAD`)
+_REACHED_RAD = 1e-6
+
+
+@dataclass(frozen=True)
+class _QueuedGoal:
+    pos_m: np.ndarray
+    rot: np.ndarray
+    limits: WorkspaceLimits  # the workspace, with the speeds it is reached at
+
+
+def _travel_s(
+    pos_m: np.ndarray,
+    rot: np.ndarray,
+    to_pos_m: np.ndarray,
+    to_rot: np.ndarray,
+    limits: WorkspaceLimits,
+) -> float:
+    """How long the command takes from one pose to another at `limits`' speeds."""
+    return max(
+        float(np.linalg.norm(np.asarray(to_pos_m) - pos_m)) / limits.max_speed_m_s,
+        turn_rad(rot, to_rot) / limits.max_angular_speed_rad_s,
+    )
 
 
 class TeleopController:
@@ -60,11 +92,47 @@ class TeleopController:
         self._goal_pos_m, self._goal_rot = self._command_pos_m.copy(), self._command_rot.copy()
         self._joint_goal_rad: np.ndarray | None = None
         self._hold_reason: str | None = None
+        self._drop_queue()
+
+    def _drop_queue(self) -> None:
+        self._queue: deque[_QueuedGoal] = deque()
+        self._goal_limits = self.limits  # the speeds the command moves to the goal at
 
     @property
     def goal_pose(self) -> tuple[np.ndarray, np.ndarray]:
         """The clamped goal: cup-centre position (m) and 3x3 rotation, world frame."""
         return self._goal_pos_m.copy(), self._goal_rot.copy()
+
+    @property
+    def queued_pose(self) -> tuple[np.ndarray, np.ndarray]:
+        """Where the queued jog steps end: the last one, else the goal. The next step starts
+        from here."""
+        if not self._queue:
+            return self.goal_pose
+        last = self._queue[-1]
+        return last.pos_m.copy(), last.rot.copy()
+
+    @property
+    def queued_steps(self) -> int:
+        """Jog steps waiting behind the goal."""
+        return len(self._queue)
+
+    @property
+    def queued_s(self) -> float:
+        """How long the command takes to the goal and through the queued steps, each at its
+        own speed: how far the arm runs behind the keys."""
+        total_s = _travel_s(
+            self._command_pos_m,
+            self._command_rot,
+            self._goal_pos_m,
+            self._goal_rot,
+            self._goal_limits,
+        )
+        pos_m, rot = self._goal_pos_m, self._goal_rot
+        for queued in self._queue:
+            total_s += _travel_s(pos_m, rot, queued.pos_m, queued.rot, queued.limits)
+            pos_m, rot = queued.pos_m, queued.rot
+        return total_s
 
     @property
     def command_pose(self) -> tuple[np.ndarray, np.ndarray]:
@@ -82,7 +150,36 @@ class TeleopController:
         return self._hold_reason
 
     def set_goal_pose(self, pos_m: np.ndarray, rot: np.ndarray) -> np.ndarray:
-        """Aim at a cup-centre pose; returns the goal position after clamping."""
+        """Aim at a cup-centre pose, dropping any queued jog steps; returns the goal position
+        after clamping."""
+        self._drop_queue()
+        return self._aim(pos_m, rot)
+
+    def queue_goal_pose(
+        self, pos_m: np.ndarray, rot: np.ndarray, speed_m_s: float, angular_speed_rad_s: float
+    ) -> None:
+        """Add a jog step's pose after the queued ones, to be reached at the given speeds
+        (no faster than the workspace's). It is the goal at once when the command is there."""
+        limits = replace(
+            self.limits,
+            max_speed_m_s=min(speed_m_s, self.limits.max_speed_m_s),
+            max_angular_speed_rad_s=min(angular_speed_rad_s, self.limits.max_angular_speed_rad_s),
+        )
+        queued = _QueuedGoal(np.asarray(pos_m, dtype=float), np.asarray(rot, dtype=float), limits)
+        if self._queue or not self._at_goal():
+            self._queue.append(queued)
+            return
+        self._aim(queued.pos_m, queued.rot)
+        self._goal_limits = limits
+
+    def _at_goal(self) -> bool:
+        return (
+            self._joint_goal_rad is None
+            and float(np.linalg.norm(self._goal_pos_m - self._command_pos_m)) <= _REACHED_M
+            and turn_rad(self._command_rot, self._goal_rot) <= _REACHED_RAD
+        )
+
+    def _aim(self, pos_m: np.ndarray, rot: np.ndarray) -> np.ndarray:
         goal_rot = clamp_rotation(rot, self.limits)
         goal_pos_m = clamp_position(pos_m, self.limits)
         if self.bowl is not None:
@@ -93,14 +190,15 @@ class TeleopController:
         return self._goal_pos_m.copy()
 
     def limit_broken(self, pos_m: np.ndarray, rot: np.ndarray) -> str | None:
-        """The limit a goal pose breaks (moving there from the goal now), in words, or None
-        when `set_goal_pose` would take it as it is."""
+        """The limit a goal pose breaks (moving there from `queued_pose`), in words, or None
+        when the controller would take it as it is."""
+        from_pos_m, from_rot = self.queued_pose
         angles = cup_angles(rot)
         broken = position_violation(pos_m, self.limits) or angles_violation(
-            angles, cup_angles(self._goal_rot), self.limits
+            angles, cup_angles(from_rot), self.limits
         )
         if broken is None and self.bowl is not None:
-            broken = self.bowl.violation(pos_m, self._command_pos_m, angles.pitch_rad)
+            broken = self.bowl.violation(pos_m, from_pos_m, angles.pitch_rad)
         return broken
 
     def set_joint_goal(self, q_rad: np.ndarray) -> None:
@@ -109,6 +207,7 @@ class TeleopController:
         low, high = model.jnt_range[: model.nq, 0], model.jnt_range[: model.nq, 1]
         self._joint_goal_rad = np.clip(np.asarray(q_rad, dtype=float), low, high)
         self._hold_reason = None
+        self._drop_queue()
 
     def tick(self) -> np.ndarray:
         """Step the station one control tick towards the goal; returns the joint targets."""
@@ -135,7 +234,7 @@ class TeleopController:
             self._goal_pos_m,
             self._goal_rot,
             dt_s,
-            self.limits,
+            self._goal_limits,
         )
         if self.bowl is not None:
             pitch_rad = cup_angles(next_rot).pitch_rad
@@ -146,10 +245,15 @@ class TeleopController:
             self._hold_reason = reason
             self._command_pos_m, self._command_rot = self.ik.site_pose(q_previous)
             self._goal_pos_m, self._goal_rot = self._command_pos_m.copy(), self._command_rot.copy()
+            self._drop_queue()
             return q_previous
         moved_m = float(np.linalg.norm(next_pos_m - self._command_pos_m))
         turned_rad = float(np.linalg.norm(next_rot - self._command_rot))
         if moved_m > _MOVED_M or turned_rad > _MOVED_RAD:
             self._hold_reason = None
         self._command_pos_m, self._command_rot = next_pos_m, next_rot
+        if self._queue and self._at_goal():
+            queued = self._queue.popleft()
+            self._aim(queued.pos_m, queued.rot)
+            self._goal_limits = queued.limits
         return q_target

@@ -5,6 +5,12 @@ The keys are ones viser leaves free (W A S D Q E and the arrows move its camera,
 shortcuts take R K X G N U 1 7 0): the translation keys sit as on a numeric keypad seen from
 behind the robot (8 away from it, 2 towards it, 4 to its left, 6 to its right, 9 up, 3 down).
 A jog that would break a limit is refused, not clamped, so one press is always one whole step.
+
+Presses queue: the arm goes through the queued steps in order at the page's jog speed, without
+stopping between them, so tapping a key moves the spoon at a steady speed, as a teach
+pendant's jog does, and a demonstration recorded with the keys keeps moving. The arm runs at
+most `MAX_JOG_LEAD_S` behind the keys: a press beyond that is refused, so a held key (the
+keyboard's auto-repeat) stops the arm soon after it is let go.
 """
 
 from __future__ import annotations
@@ -76,6 +82,33 @@ JOG_STEPS: tuple[JogStep, ...] = (
     JogStep(0.02, float(np.deg2rad(10.0))),
 )
 DEFAULT_JOG_STEP = JOG_STEPS[2]
+
+
+@dataclass(frozen=True)
+class JogSpeed:
+    """How fast the arm goes through the queued steps: along the table, and turning."""
+
+    speed_m_s: float
+    angular_speed_rad_s: float
+
+    @property
+    def label(self) -> str:
+        return f"{self.speed_m_s * 1e2:g} cm/s / {np.rad2deg(self.angular_speed_rad_s):g}°/s"
+
+    def duration_s(self, jog: Jog, step: JogStep) -> float:
+        """How long one `step` of `jog` takes at this speed."""
+        if jog.axis.turns:
+            return step.angle_rad / self.angular_speed_rad_s
+        return step.length_m / self.speed_m_s
+
+
+JOG_SPEEDS: tuple[JogSpeed, ...] = (
+    JogSpeed(0.02, float(np.deg2rad(10.0))),
+    JogSpeed(0.05, float(np.deg2rad(25.0))),
+    JogSpeed(0.10, float(np.deg2rad(50.0))),
+)
+DEFAULT_JOG_SPEED = JOG_SPEEDS[1]  # about the scripted expert's speed through the food
+MAX_JOG_LEAD_S = 2.0  # the most queued motion, at its jog speed, a press may add to
 
 _TABLE_AXES = {JogAxis.X: 0, JogAxis.Y: 1, JogAxis.Z: 2}
 _ANGLES = {JogAxis.PITCH: "pitch_rad", JogAxis.HEADING: "heading_rad", JogAxis.ROLL: "roll_rad"}

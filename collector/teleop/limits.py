@@ -247,15 +247,26 @@ def step_towards(
     max_step_m = limits.max_speed_m_s * dt_s
     next_pos = pos_m + (offset if distance <= max_step_m else offset * (max_step_m / distance))
 
-    quat, goal_quat = rotation_to_quat(rot), rotation_to_quat(goal_rot)
-    rotation_vector = np.zeros(3)  # goal relative to current, in the current frame
-    mujoco.mju_subQuat(rotation_vector, goal_quat, quat)
+    quat = rotation_to_quat(rot)
+    rotation_vector = _rotation_vector(rot, goal_rot)
     angle = float(np.linalg.norm(rotation_vector))
     max_turn_rad = limits.max_angular_speed_rad_s * dt_s
     if angle > max_turn_rad:
         rotation_vector *= max_turn_rad / angle
     mujoco.mju_quatIntegrate(quat, rotation_vector, 1.0)
     return next_pos, quat_to_rotation(quat)
+
+
+def _rotation_vector(rot: np.ndarray, to_rot: np.ndarray) -> np.ndarray:
+    """The rotation from `rot` to `to_rot` as axis times angle, in `rot`'s frame."""
+    rotation_vector = np.zeros(3)
+    mujoco.mju_subQuat(rotation_vector, rotation_to_quat(to_rot), rotation_to_quat(rot))
+    return rotation_vector
+
+
+def turn_rad(rot: np.ndarray, to_rot: np.ndarray) -> float:
+    """The angle of the rotation from `rot` to `to_rot` (3x3 each)."""
+    return float(np.linalg.norm(_rotation_vector(rot, to_rot)))
 
 
 def rotation_to_quat(rot: np.ndarray) -> np.ndarray:

@@ -43,7 +43,7 @@ from collector.teleop.gui import (
     wrapping_html,
 )
 from collector.teleop.handles import HandlesConfig, TeachHandles
-from collector.teleop.jog import Jog, jogged_pose
+from collector.teleop.jog import MAX_JOG_LEAD_S, Jog, jogged_pose
 from collector.teleop.latency import LatencyLog
 from collector.teleop.realtime_pacer import RealTimePacer
 from collector.teleop.session import EpisodeState, SessionConfig, TeleopSession
@@ -424,23 +424,33 @@ class TeleopServer:
         self._sync_joint_sliders()
 
     def _jog(self, jog: Jog) -> None:
-        """Move the goal one jog step, or refuse a step past a limit with a one-line notice."""
+        """Queue one jog step after the queued ones, or refuse a step past a limit, or one
+        that would leave the arm more than `MAX_JOG_LEAD_S` behind, with a one-line notice."""
         teach, controller = self.gui.teach, self.session.controller
-        pos_m, rot = jogged_pose(jog, teach.step, *controller.goal_pose)
+        pos_m, rot = jogged_pose(jog, teach.step, *controller.queued_pose)
         refusal = teach.jog_refusal(jog) or controller.limit_broken(pos_m, rot)
+        if refusal is None and controller.queued_s > MAX_JOG_LEAD_S:
+            refusal = f"the arm is over {MAX_JOG_LEAD_S:g} s of steps behind the keys: wait for it"
         if refusal is None:
-            controller.set_goal_pose(pos_m, rot)
+            speed = teach.speed
+            controller.queue_goal_pose(pos_m, rot, speed.speed_m_s, speed.angular_speed_rad_s)
             self._snap_gizmo()
         self._jog_notice = "" if refusal is None else f"Jog refused ({jog.label}): {refusal}"
         self._update_teach_panel()
 
     def _snap_gizmo(self) -> None:
-        """Put the handles on the (clamped) goal, after a release, a jog or a reset."""
-        self._handles.place(*self.session.controller.goal_pose)
+        """Put the handles where the arm is going (the last queued jog step, else the clamped
+        goal), after a release, a jog or a reset."""
+        self._handles.place(*self.session.controller.queued_pose)
 
     def _update_teach_panel(self) -> None:
         controller = self.session.controller
-        self.gui.teach.show(controller.hold_reason, self._jog_notice, controller.goal_pose[1])
+        self.gui.teach.show(
+            controller.hold_reason,
+            self._jog_notice,
+            controller.queued_pose[1],
+            controller.queued_steps,
+        )
 
     def _sync_joint_sliders(self) -> None:
         for slider, value in zip(

@@ -15,7 +15,16 @@ import viser
 
 from collector.sim.cup_frame import cup_angles
 from collector.teleop.handles import AXIS_COLORS
-from collector.teleop.jog import DEFAULT_JOG_STEP, JOG_STEPS, Jog, JogAxis, JogStep
+from collector.teleop.jog import (
+    DEFAULT_JOG_SPEED,
+    DEFAULT_JOG_STEP,
+    JOG_SPEEDS,
+    JOG_STEPS,
+    Jog,
+    JogAxis,
+    JogSpeed,
+    JogStep,
+)
 from collector.teleop.limits import WorkspaceLimits
 
 LOCK_VIEW_LABEL = "Lock view"
@@ -37,10 +46,11 @@ _NEEDS = {JogAxis.HEADING: TURN_LABEL, JogAxis.ROLL: ROLL_LABEL}
 class TeachPanel:
     """Handles of the teaching controls."""
 
-    notice: viser.GuiMarkdownHandle  # one line: a refused jog, or why the arm holds
+    notice: viser.GuiMarkdownHandle  # one line: a refused jog, why the arm holds, the queue
     lock_view: viser.GuiCheckboxHandle
     tilt_deg: viser.GuiSliderHandle
     jog_step: viser.GuiDropdownHandle
+    jog_speed: viser.GuiDropdownHandle
     allow_turn: viser.GuiCheckboxHandle
     unlock_roll: viser.GuiCheckboxHandle
 
@@ -48,11 +58,20 @@ class TeachPanel:
     def step(self) -> JogStep:
         return next(step for step in JOG_STEPS if step.label == self.jog_step.value)
 
-    def show(self, hold_reason: str | None, jog_refusal: str, goal_rot: np.ndarray) -> None:
-        """The notice (why the arm holds, else the last refused jog, else nothing) and the
-        goal's tilt on the slider; only what changed goes to the page."""
+    @property
+    def speed(self) -> JogSpeed:
+        return next(speed for speed in JOG_SPEEDS if speed.label == self.jog_speed.value)
+
+    def show(
+        self, hold_reason: str | None, jog_refusal: str, goal_rot: np.ndarray, queued_steps: int
+    ) -> None:
+        """The notice (why the arm holds, else the last refused jog, else the jog steps still
+        queued, else nothing) and the tilt the arm is going to on the slider; only what
+        changed goes to the page."""
         notice = f"⚠️ Held at the nearest reachable pose: {hold_reason}" if hold_reason else ""
         notice = notice or (f"⚠️ {jog_refusal}" if jog_refusal else "")
+        if not notice and queued_steps:
+            notice = f"Jogging: {queued_steps} more step{'s' if queued_steps > 1 else ''} queued"
         if self.notice.content != notice:
             self.notice.content = notice
         pitch_deg = float(np.rad2deg(cup_angles(goal_rot).pitch_rad))
@@ -90,6 +109,13 @@ def add_teach_panel(
             "Jog step",
             tuple(step.label for step in JOG_STEPS),
             initial_value=DEFAULT_JOG_STEP.label,
+            hint="How far one press of a jog key moves the cup (along the table / in tilt)",
+        )
+        jog_speed = gui.add_dropdown(
+            "Jog speed",
+            tuple(speed.label for speed in JOG_SPEEDS),
+            initial_value=DEFAULT_JOG_SPEED.label,
+            hint="How fast the arm goes through the queued jog steps, without stopping between",
         )
         allow_turn = gui.add_checkbox(TURN_LABEL, False)
         unlock_roll = gui.add_checkbox(ROLL_LABEL, False)
@@ -97,7 +123,7 @@ def add_teach_panel(
     for jog in Jog:
         command = gui.add_command(f"jog {jog.label}", hotkey=jog.hotkey)
         command.on_trigger(lambda _event, jog=jog: on_jog(jog))
-    return TeachPanel(notice, lock_view, tilt_deg, jog_step, allow_turn, unlock_roll)
+    return TeachPanel(notice, lock_view, tilt_deg, jog_step, jog_speed, allow_turn, unlock_roll)
 
 
 def legend_markdown() -> str:
@@ -126,9 +152,17 @@ def legend_markdown() -> str:
 
 
 def jog_keys_markdown() -> str:
-    """The jog keys, two to a row: each press moves one jog step."""
+    """The jog keys, two to a row: each press queues one jog step."""
     rows = []
     for first, second in _JOG_PAIRS:
         needs = f" (with “{_NEEDS[first.axis]}”)" if first.axis in _NEEDS else ""
         rows.append(f"| {first.hotkey} / {second.hotkey} | {first.label} / {second.label}{needs} |")
-    return "\n".join(["| Jog key | One step |", "|---|---|", *rows])
+    return "\n".join(
+        [
+            "Each press queues one step; the arm goes through them at the jog speed.",
+            "",
+            "| Jog key | One step |",
+            "|---|---|",
+            *rows,
+        ]
+    )

@@ -3,12 +3,14 @@
 from __future__ import annotations
 
 import numpy as np
+import pytest
 
 from collector.recording.arm_motion import (
     ARM_STILL_TOLERANCE_RAD,
     first_motion_frame,
     idle_tail_start,
     moved,
+    still_share,
 )
 
 
@@ -43,3 +45,11 @@ def test_moved_compares_every_joint_with_the_tolerance() -> None:
     just_within = np.array([0, 0, 0, 0, ARM_STILL_TOLERANCE_RAD, 0])
     assert not moved(just_within, reference)
     assert moved(-1.5 * just_within, reference)
+
+
+def test_the_still_share_counts_frame_steps_where_no_joint_moves() -> None:
+    joints = scoop_joints()  # 9 still steps, 20 moving, 15 settling within the tolerance
+    assert still_share(joints) == pytest.approx(24 / 44)
+    stop_and_go = np.repeat(np.arange(5) * 0.1, 4)[:, None] * np.ones(6)  # 4 frames a step
+    assert still_share(stop_and_go) == pytest.approx(15 / 19)
+    assert still_share(np.zeros((1, 6))) == 0.0
