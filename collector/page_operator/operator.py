@@ -103,11 +103,14 @@ class PageOperator:
         self.config = config or OperatorConfig()
         self._timeout_ms = self.config.page_timeout_s * 1e3
         self._arm_done_s = 0.0  # when (perf_counter) the arm ends the steps queued so far
+        self._jog_controls: dict[str, str] = {}  # what this operator set the jog dropdowns to
+        self._factor = 1.0  # the page's real-time factor, as last read
 
     def open(self) -> None:
         """Load the page and wait until its controls are drawn."""
         self.page.goto(self.url)
         self._start_button().wait_for(timeout=self._timeout_ms)
+        self._jog_controls = {}
 
     def record(self, conditions: Conditions) -> PageDemo:
         """Pick `conditions` on the page and record, review and save one scoop."""
@@ -132,7 +135,7 @@ class PageOperator:
             self._play(sequence)
             if self.page.get_by_text("Jog refused").count() > 0:
                 refused.append(sequence.what)
-        self._wait_until(self._arm_done_s + self.config.settle_s / self._real_time_factor())
+        self._wait_until(self._arm_done_s + self.config.settle_s / self._factor)
         self.page.keyboard.press(EPISODE_KEYS[1])
         self._shown("Score: automatic")
         status = self._status()
@@ -186,17 +189,31 @@ class PageOperator:
         return self.page.locator(f'[id="{label_element.first.get_attribute("for")}"]')
 
     def _play(self, sequence: KeySequence) -> None:
-        """Pick the sequence's step and speed and press its key, each press once the queued
-        steps are down to `lead_s` of motion (in simulated time)."""
-        self._pick("Jog step", sequence.step.label)
-        self._pick("Jog speed", sequence.speed.label)
+        """Set the sequence's step and speed and press its key, each press once the queued
+        steps are down to `lead_s` of motion (in simulated time). The page is read only
+        where a dropdown changes: every read is a second or more in which the queue runs
+        down."""
+        changed = [
+            self._set_jog_control("Jog step", sequence.step.label),
+            self._set_jog_control("Jog speed", sequence.speed.label),
+        ]
+        if any(changed):
+            self._factor = self._real_time_factor()
         key = sequence.jog.hotkey.lower()
-        factor = self._real_time_factor()
-        step_wall_s = sequence.speed.duration_s(sequence.jog, sequence.step) / factor
+        step_wall_s = sequence.speed.duration_s(sequence.jog, sequence.step) / self._factor
         for _ in range(sequence.presses):
-            self._wait_until(self._arm_done_s - self.config.lead_s / factor)
+            self._wait_until(self._arm_done_s - self.config.lead_s / self._factor)
             self.page.keyboard.press(key)
             self._arm_done_s = max(self._arm_done_s, time.perf_counter()) + step_wall_s
+
+    def _set_jog_control(self, label: str, value: str) -> bool:
+        """Pick `value` in a jog dropdown unless this operator last set it so; whether it
+        picked."""
+        if self._jog_controls.get(label) == value:
+            return False
+        self._pick(label, value)
+        self._jog_controls[label] = value
+        return True
 
     def _wait_until(self, perf_counter_s: float) -> None:
         wait_s = perf_counter_s - time.perf_counter()

@@ -4,11 +4,12 @@ The cup's heading stays where the page starts it (turning is off by default), so
 runs along the cup's own long axis: the expert's waypoints are planned for that drag
 direction (`ScoopParams.heading_offset_rad`), then each leg becomes the presses of one jog
 key, rounded to whole steps. A key sequence is several presses of one key at one jog step;
-the keys move along the table axes, so the approach takes one sequence per axis. As a
-person would, every leg takes the coarse step but the drag through the food, which takes
-the finer one, and the legs through the air (over the bowl, tilting in, down to above the
-rim, the lift) the fast jog speed, those through the food the default one. The page goes
-through the presses at the jog speed picked, without stopping between them.
+the keys move along the table axes, so the approach takes one sequence per axis. Every leg
+takes the coarse step; the legs through the air (over the bowl, tilting in, down to above
+the rim) take the fast jog speed, the rest (into the food, the drag, the tip-up, the lift)
+the default one. The page goes through the presses without stopping between them, and the
+operator changes the page's step or speed only between the legs through the air and the
+rest, so the arm never waits for a dropdown in the food.
 """
 
 from __future__ import annotations
@@ -38,10 +39,9 @@ class KeySequence:
 class ScoopJogs:
     """The jog steps and speeds of the legs."""
 
-    coarse_step: JogStep = JOG_STEPS[-1]  # every leg but the drag
-    drag_step: JogStep = JOG_STEPS[-2]
-    air_speed: JogSpeed = JOG_SPEEDS[-1]  # over the bowl, tilt in, down to above the rim, lift
-    food_speed: JogSpeed = DEFAULT_JOG_SPEED  # into the food, the drag, the tip up
+    step: JogStep = JOG_STEPS[-1]
+    air_speed: JogSpeed = JOG_SPEEDS[-1]  # over the bowl, tilt in, down to above the rim
+    food_speed: JogSpeed = DEFAULT_JOG_SPEED  # into the food, the drag, the tip-up, the lift
 
 
 def along_heading(scene: Scene, heading_rad: float, params: ScoopParams) -> ScoopParams:
@@ -80,8 +80,7 @@ def scoop_sequences(
     d = drag_direction(scene, params)
     drag_axis = int(np.argmax(np.abs(d)))
     along = (Jog.RIGHT, Jog.LEFT) if drag_axis == 0 else (Jog.AWAY, Jog.TOWARDS)
-    air = (jogs.coarse_step, jogs.air_speed)
-    food = (jogs.coarse_step, jogs.food_speed)
+    air, food = (jogs.step, jogs.air_speed), (jogs.step, jogs.food_speed)
     tilt, height = (Jog.TIP_DOWN, Jog.TIP_UP), (Jog.UP, Jog.DOWN)
     down = _sequence(approach.pos_m[2] - start_pos_m[2], *air, *height, "down")
     above_z_m = start_pos_m[2] + sum(s.jog.sign * s.presses * s.step.length_m for s in down)
@@ -91,13 +90,7 @@ def scoop_sequences(
         *_sequence(approach.pitch_rad - start.pitch_rad, *air, *tilt, "tilt in"),
         *down,
         *_sequence(low.pos_m[2] - above_z_m, *food, *height, "enter"),
-        *_sequence(
-            drag_end.pos_m[drag_axis] - low.pos_m[drag_axis],
-            jogs.drag_step,
-            jogs.food_speed,
-            *along,
-            "drag",
-        ),
+        *_sequence(drag_end.pos_m[drag_axis] - low.pos_m[drag_axis], *food, *along, "drag"),
         *_sequence(tipped.pitch_rad - approach.pitch_rad, *food, *tilt, "tip up"),
-        *_sequence(lift.pos_m[2] - low.pos_m[2], *air, *height, "lift"),
+        *_sequence(lift.pos_m[2] - low.pos_m[2], *food, *height, "lift"),
     ]
