@@ -1,18 +1,24 @@
 """The Playwright operator records a demonstration through the real page (real server, real
 headless Chromium, real physics), keyboard only: the saved file passes verify, is trimmed,
-and took no more key sequences than the goal."""
+took no more key sequences than the goal, and keeps moving (the page goes through the
+queued presses without stopping)."""
 
 from __future__ import annotations
 
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from collector.page_operator.cli import PageRecordingConfig, record_page_demos
+from collector.recording.arm_motion import still_share
 from collector.recording.reader import open_recording
 from collector.recording.verify import verify_recording
 
 ACTION_GOAL = 8  # drags or key sequences of the scoop, from the start pose to the stop
+# Of the kept frames, the share the arm stands still between: the still start and tail keep
+# 1 s of the ~14 s; a press moving the goal at once (no queue) stood still between 73 %.
+MAX_STILL_SHARE = 0.35
 
 
 @pytest.mark.browser
@@ -27,5 +33,7 @@ def test_the_operator_records_a_trimmed_scoop_through_the_page(tmp_path: Path) -
     assert report.ok, report.problems
     with open_recording(demo.path) as recording:
         assert 0 < len(recording) < demo.frames_at_stop
+        joints_rad = np.array([frame.joint_positions_rad for frame in recording.iter_frames()])
+    assert still_share(joints_rad) < MAX_STILL_SHARE
     assert demo.actions <= ACTION_GOAL
     assert not demo.refused
