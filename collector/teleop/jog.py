@@ -106,6 +106,7 @@ JOG_SPEEDS: tuple[JogSpeed, ...] = (
     JogSpeed(0.02, float(np.deg2rad(10.0))),
     JogSpeed(0.05, float(np.deg2rad(25.0))),
     JogSpeed(0.10, float(np.deg2rad(50.0))),
+    JogSpeed(0.20, float(np.deg2rad(60.0))),
 )
 DEFAULT_JOG_SPEED = JOG_SPEEDS[1]  # about the scripted expert's speed through the food
 MAX_JOG_LEAD_S = 2.0  # the most queued motion, at its jog speed, a press may add to
