@@ -17,7 +17,7 @@ from collector.recording.verify import verify_recording
 
 ACTION_GOAL = 8  # drags or key sequences of the scoop, from the start pose to the stop
 # Of the kept frames, the share the arm stands still between: the still start and tail keep
-# 1 s of the ~14 s; a press moving the goal at once (no queue) stood still between 73 %.
+# 1 s of the ~12 s; a press moving the goal at once (no queue) stood still between 73 %.
 MAX_STILL_SHARE = 0.35
 
 
