@@ -190,9 +190,9 @@ class PageOperator:
 
     def _play(self, sequence: KeySequence) -> None:
         """Set the sequence's step and speed and press its key, each press once the queued
-        steps are down to `lead_s` of motion (in simulated time). The page is read only
-        where a dropdown changes: every read is a second or more in which the queue runs
-        down."""
+        steps are down to `lead_s` of motion (in simulated time). The real-time factor is
+        read again only where a dropdown changes: every read of the page is a second or
+        more in which the queue runs down."""
         changed = [
             self._set_jog_control("Jog step", sequence.step.label),
             self._set_jog_control("Jog speed", sequence.speed.label),

@@ -102,13 +102,18 @@ def test_presses_past_the_lead_are_refused_on_the_page(tmp_path: Path) -> None:
     server = TeleopServer(config)
     server.start()
     try:
+        notice = server.gui.teach.notice
+        for jog in (Jog.RIGHT, Jog.LEFT, Jog.RIGHT):
+            server.request(jog)
+        wait_for(lambda: "Jogging: " in notice.content, "the queue on the page")
+        controller = server.session.controller
+        wait_for(lambda: controller.queued_steps == 0, "the arm to go through the queue")
+        wait_for(lambda: notice.content == "", "the notice to clear")
         step_s = DEFAULT_JOG_SPEED.duration_s(Jog.RIGHT, server.gui.teach.step)
         presses = int(MAX_JOG_LEAD_S / step_s) + 4
         for jog in [Jog.RIGHT, Jog.LEFT] * (presses // 2):
             server.request(jog)
-        notice = server.gui.teach.notice
         wait_for(lambda: "behind the keys" in notice.content, "the refusal on the page")
-        controller = server.session.controller
         assert controller.queued_s <= MAX_JOG_LEAD_S + step_s
         wait_for(lambda: controller.queued_steps == 0, "the arm to go through the queue")
     finally:
