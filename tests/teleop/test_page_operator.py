@@ -1,7 +1,7 @@
 """The Playwright operator records a demonstration through the real page (real server, real
-headless Chromium, real physics), keyboard only: the saved file passes verify, is trimmed,
-took no more key sequences than the goal, and keeps moving (the page goes through the
-queued presses without stopping)."""
+headless Chromium, real physics), keyboard only: the saved file passes verify, starts
+just before the spoon first moves, took no more key sequences than the goal, and keeps
+moving (the page goes through the queued presses without stopping)."""
 
 from __future__ import annotations
 
@@ -11,7 +11,8 @@ import numpy as np
 import pytest
 
 from collector.page_operator.cli import PageRecordingConfig, record_page_demos
-from collector.recording.arm_motion import still_share
+from collector.recording import contract
+from collector.recording.arm_motion import first_motion_frame, still_share
 from collector.recording.reader import open_recording
 from collector.recording.verify import verify_recording
 
@@ -32,8 +33,10 @@ def test_the_operator_records_a_trimmed_scoop_through_the_page(tmp_path: Path) -
     report = verify_recording(demo.path)
     assert report.ok, report.problems
     with open_recording(demo.path) as recording:
-        assert 0 < len(recording) < demo.frames_at_stop
+        assert 0 < len(recording) <= demo.frames_at_stop
         joints_rad = np.array([frame.joint_positions_rad for frame in recording.iter_frames()])
+    still_start_frames = round(contract.STILL_START_S * contract.DEFAULT_CAMERA_HZ)
+    assert first_motion_frame(joints_rad) <= still_start_frames + 1
     assert still_share(joints_rad) < MAX_STILL_SHARE
     assert demo.actions <= ACTION_GOAL
     assert not demo.refused
