@@ -424,8 +424,8 @@ class TeleopServer:
         self._sync_joint_sliders()
 
     def _jog(self, jog: Jog) -> None:
-        """Queue one jog step after the queued ones, or refuse a step past a limit, or one
-        that would leave the arm more than `MAX_JOG_LEAD_S` behind, with a one-line notice."""
+        """Queue one jog step after the queued ones, or refuse, with a one-line notice, a step
+        past a limit or a press while the arm is already over `MAX_JOG_LEAD_S` behind."""
         teach, controller = self.gui.teach, self.session.controller
         pos_m, rot = jogged_pose(jog, teach.step, *controller.queued_pose)
         refusal = teach.jog_refusal(jog) or controller.limit_broken(pos_m, rot)
