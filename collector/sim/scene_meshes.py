@@ -20,6 +20,7 @@ COLLISION_GROUP = 3  # Menagerie and the scene builders put collision-only geoms
 PLANE_HALF_SIZE_M = 3.0  # an infinite MuJoCo plane is drawn this large
 _PLANE_THICKNESS_M = 0.002
 _SPHERE_SUBDIVISIONS = 2
+SIMPLIFIED_OUTLINE_M = 0.003  # a simplified mesh's bounds stay this close to the original's
 
 
 @dataclass(frozen=True)
@@ -44,8 +45,16 @@ def is_food_body(model: mujoco.MjModel, body_id: int) -> bool:
     return model.body(body_id).name.startswith(FOOD_PIECE_PREFIX)
 
 
-def visible_geom_meshes(model: mujoco.MjModel) -> list[GeomMesh]:
-    """Every geom a person should see: not collision-only, not transparent, not food."""
+def visible_geom_meshes(
+    model: mujoco.MjModel, max_faces_per_mesh: int | None = None
+) -> list[GeomMesh]:
+    """Every geom a person should see: not collision-only, not transparent, not food.
+
+    With `max_faces_per_mesh`, a mesh geom with more faces is simplified towards that many,
+    for viewers that draw on the CPU: quadric error decimation collapses the edges that
+    change the surface least and keeps open edges (a mesh with many stays above the cap);
+    a mesh it would deform is drawn as loaded.
+    """
     meshes = []
     for geom_id in range(model.ngeom):
         body_id = int(model.geom_bodyid[geom_id])
@@ -55,6 +64,8 @@ def visible_geom_meshes(model: mujoco.MjModel) -> list[GeomMesh]:
         if is_food_body(model, body_id):
             continue
         local = _geom_local_mesh(model, geom_id)
+        if max_faces_per_mesh is not None and len(local.faces) > max_faces_per_mesh:
+            local = _simplified(local, max_faces_per_mesh)
         rot = np.zeros(9)
         mujoco.mju_quat2Mat(rot, model.geom_quat[geom_id])
         vertices = local.vertices @ rot.reshape(3, 3).T + model.geom_pos[geom_id]
@@ -69,6 +80,16 @@ def visible_geom_meshes(model: mujoco.MjModel) -> list[GeomMesh]:
             )
         )
     return meshes
+
+
+def _simplified(mesh: trimesh.Trimesh, max_faces: int) -> trimesh.Trimesh:
+    """`mesh` decimated towards `max_faces`, or as it is where decimation moved its bounding
+    box by more than `SIMPLIFIED_OUTLINE_M` (a part collapsed or bulged)."""
+    merged = mesh.copy()
+    merged.merge_vertices()  # the faces' shared corners, or every face decimates alone
+    simplified = merged.simplify_quadric_decimation(face_count=max_faces)
+    shift_m = np.abs(simplified.bounds - mesh.bounds).max()
+    return simplified if shift_m <= SIMPLIFIED_OUTLINE_M else mesh
 
 
 def moving_body_ids(model: mujoco.MjModel) -> list[int]:
@@ -92,8 +113,11 @@ class FoodInstances:
     opacity: float
 
 
-def food_instances(model: mujoco.MjModel) -> FoodInstances | None:
-    """The food's instanced sphere, or None for a scene without food."""
+def food_instances(
+    model: mujoco.MjModel, sphere_subdivisions: int = _SPHERE_SUBDIVISIONS
+) -> FoodInstances | None:
+    """The food's instanced sphere (an icosphere of 20 · 4^`sphere_subdivisions` faces), or
+    None for a scene without food."""
     geom_ids = [
         geom_id
         for geom_id in range(model.ngeom)
@@ -101,7 +125,7 @@ def food_instances(model: mujoco.MjModel) -> FoodInstances | None:
     ]
     if not geom_ids:
         return None
-    sphere = trimesh.creation.icosphere(subdivisions=_SPHERE_SUBDIVISIONS, radius=1.0)
+    sphere = trimesh.creation.icosphere(subdivisions=sphere_subdivisions, radius=1.0)
     rgba = geom_rgba(model, geom_ids[0])
     return FoodInstances(
         body_ids=model.geom_bodyid[geom_ids].copy(),

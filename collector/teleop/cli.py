@@ -32,14 +32,14 @@ from collector.sim.scene_config import SceneConfig
 from collector.teleop.access import MIN_TOKEN_CHARS, is_loopback
 from collector.teleop.server import LOOPBACK_HOST, TeleopServer, TeleopServerConfig
 from collector.teleop.session import SessionConfig
+from collector.teleop.view import FULL_DETAIL, ViewDetail
 
 PROGRAM = "avil-collect"
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    arguments = _parser().parse_args(argv)
     try:
-        config = config_from_arguments(arguments)
+        config = parse_config(argv)
         server = TeleopServer(config)
     except (RecordingError, OSError, ValueError) as error:
         print(f"{PROGRAM}: error: {error}", file=sys.stderr)
@@ -64,6 +64,11 @@ def main(argv: Sequence[str] | None = None) -> int:
     finally:
         server.close()
     return 0
+
+
+def parse_config(argv: Sequence[str] | None = None) -> TeleopServerConfig:
+    """The server config of `avil-collect ARGV` (see `config_from_arguments`)."""
+    return config_from_arguments(_parser().parse_args(argv))
 
 
 def config_from_arguments(arguments: argparse.Namespace) -> TeleopServerConfig:
@@ -98,6 +103,7 @@ def config_from_arguments(arguments: argparse.Namespace) -> TeleopServerConfig:
         public_hosts=tuple(arguments.public_host),
         token=arguments.token,
         sim_speed=arguments.sim_speed,
+        view_detail=FULL_DETAIL if arguments.full_detail else ViewDetail(),
     )
 
 
@@ -140,6 +146,13 @@ def _parser() -> argparse.ArgumentParser:
         help="simulated seconds per wall second, in (0, 1]: below 1 the simulation runs in "
         "slow motion, for careful teaching or a slow browser; recordings stay 30 Hz in "
         "simulated time (default: %(default)s)",
+    )
+    parser.add_argument(
+        "--full-detail",
+        action="store_true",
+        help="draw the arm's meshes as loaded, rounder food and image-based lighting; by "
+        "default the page draws lighter meshes, which a browser without a GPU redraws "
+        "several times faster (default: off)",
     )
     add_conditions_argument(parser)
     for option, default in (

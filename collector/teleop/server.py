@@ -47,7 +47,7 @@ from collector.teleop.jog import MAX_JOG_LEAD_S, Jog, jogged_pose
 from collector.teleop.latency import LatencyLog
 from collector.teleop.realtime_pacer import RealTimePacer
 from collector.teleop.session import EpisodeState, SessionConfig, TeleopSession
-from collector.teleop.view import SceneView
+from collector.teleop.view import SceneView, ViewDetail
 from collector.teleop.view_lock import ViewLock
 from collector.teleop.viser_guard import RequestGuard, start_guarded_viser
 
@@ -65,6 +65,7 @@ class TeleopServerConfig:
     public_hosts: tuple[str, ...] = ()  # names remote browsers use, beside the bound address
     token: str | None = None  # every request must carry it when set
     view_hz: float = 30.0  # body and food poses sent to the page
+    view_detail: ViewDetail = field(default_factory=ViewDetail)  # how finely the page draws
     camera_view_hz: float = 5.0  # the camera image shown beside the 3D view
     status_hz: float = 4.0
     # Simulated seconds per wall second: below 1 the arm, the food and the recording clock
@@ -96,6 +97,12 @@ class TeleopServer:
         self.server.scene.set_up_direction("+z")
         # No mesh casts a shadow (`SceneView`): the lights' shadow pass would draw for nothing.
         self.server.scene.configure_default_lights(cast_shadow=False)
+        if not config.view_detail.environment_map:
+            # A hemisphere light gives the fill that image-based lighting gives, for little.
+            self.server.scene.configure_environment_map(None)
+            self.server.scene.add_light_hemisphere(
+                "/fill_light", sky_color=(255, 255, 255), ground_color=(150, 140, 130)
+            )
         self.server.initial_camera.position = config.view_from_m
         self.server.initial_camera.look_at = config.view_at_m
         self._actions: queue.Queue[Action | Jog] = queue.Queue()
@@ -169,7 +176,9 @@ class TeleopServer:
 
     def _draw_scene(self) -> None:
         session = self.session
-        self._view = SceneView(self.server, session.scene, session.station.sim.data)
+        self._view = SceneView(
+            self.server, session.scene, session.station.sim.data, self.config.view_detail
+        )
         self._camera = CameraWorker(session.scene, max_pending=1)
         self._handles = TeachHandles(
             self.server, self.config.handles, on_release=self._snap_requested.set

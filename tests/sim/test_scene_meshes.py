@@ -11,6 +11,7 @@ from collector.sim.scene import build_scene
 from collector.sim.scene_config import SceneConfig
 from collector.sim.scene_meshes import (
     COLLISION_GROUP,
+    SIMPLIFIED_OUTLINE_M,
     food_instances,
     moving_body_ids,
     visible_geom_meshes,
@@ -65,3 +66,36 @@ def test_meshes_sit_where_mujoco_puts_their_geoms(scene) -> None:
         np.testing.assert_allclose(
             np.abs(in_geom).max(axis=0), model.geom_size[mesh.geom_id], atol=1e-5
         )
+
+
+def test_a_face_cap_simplifies_fine_meshes_and_keeps_their_shape(scene) -> None:
+    model = scene.model
+    full = {mesh.geom_id: mesh for mesh in visible_geom_meshes(model)}
+    capped = {mesh.geom_id: mesh for mesh in visible_geom_meshes(model, max_faces_per_mesh=1000)}
+    assert capped.keys() == full.keys()
+    fine = [geom_id for geom_id, mesh in full.items() if len(mesh.faces) > 1000]
+    assert len(fine) >= 10  # the UR5e's visual meshes have up to ~20k faces
+    assert sum(len(capped[geom_id].faces) <= 1000 for geom_id in fine) >= len(fine) // 2
+    for geom_id, mesh in capped.items():
+        low, high = mesh.vertices_m.min(axis=0), mesh.vertices_m.max(axis=0)
+        full_low, full_high = (
+            full[geom_id].vertices_m.min(axis=0),
+            full[geom_id].vertices_m.max(axis=0),
+        )
+        np.testing.assert_allclose(low, full_low, atol=SIMPLIFIED_OUTLINE_M)
+        np.testing.assert_allclose(high, full_high, atol=SIMPLIFIED_OUTLINE_M)
+    simplified = [
+        geom_id for geom_id in fine if len(capped[geom_id].faces) < len(full[geom_id].faces)
+    ]
+    assert len(simplified) >= 10
+    for geom_id in simplified:
+        # One surface, not a scatter of loose triangles: the faces share their corners.
+        assert len(capped[geom_id].vertices_m) < 2 * len(capped[geom_id].faces)
+    assert sum(len(mesh.faces) for mesh in capped.values()) < 0.4 * sum(
+        len(mesh.faces) for mesh in full.values()
+    )
+
+
+def test_food_spheres_have_the_faces_asked_for(scene) -> None:
+    assert len(food_instances(scene.model, sphere_subdivisions=1).faces) == 80
+    assert len(food_instances(scene.model).faces) == 320

@@ -18,7 +18,7 @@ from collector.recording.verify import verify_recording
 from collector.recording.writer import EpisodeWriter
 from collector.sim.condition_file import load_conditions
 from collector.sim.scene_config import SceneConfig
-from collector.teleop.cli import main
+from collector.teleop.cli import main, parse_config
 from collector.teleop.data_warnings import WarningKind
 from collector.teleop.gui import (
     Action,
@@ -30,6 +30,7 @@ from collector.teleop.gui import (
 from collector.teleop.realtime_pacer import RealTimePacer
 from collector.teleop.server import TeleopServer, TeleopServerConfig
 from collector.teleop.session import EpisodeState, SessionConfig, TeleopSession
+from collector.teleop.view import FULL_DETAIL, ViewDetail
 from tests.conditions_helpers import EXAMPLE_CONDITIONS_FILE
 from tests.recording_helpers import gradient_rgb, ground_truth, write_episode, writer_config
 from tests.teleop_browser_helpers import wait_for
@@ -239,6 +240,13 @@ def test_cli_refuses_a_simulation_speed_out_of_range(capsys: pytest.CaptureFixtu
         assert main(["--sim-speed", speed]) == 2
         error = capsys.readouterr().err
         assert error == f"avil-collect: error: --sim-speed must be in (0, 1]; got {speed}\n"
+
+
+def test_cli_full_detail_draws_the_meshes_as_loaded(tmp_path: Path) -> None:
+    light = parse_config([str(tmp_path)])
+    full = parse_config([str(tmp_path), "--full-detail"])
+    assert light.view_detail == ViewDetail() and light.view_detail.max_faces_per_mesh
+    assert full.view_detail == FULL_DETAIL and full.view_detail.max_faces_per_mesh is None
 
 
 def test_cli_refuses_a_remote_host_without_the_flag(capsys: pytest.CaptureFixture) -> None:
