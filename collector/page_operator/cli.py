@@ -19,8 +19,9 @@ from pathlib import Path
 
 from playwright.sync_api import Error as PlaywrightError
 
+from collector.expert.scripted_expert import ScoopRanges
 from collector.page_operator.chromium import chromium_context
-from collector.page_operator.operator import Conditions, PageDemo, PageOperator
+from collector.page_operator.operator import Conditions, OperatorConfig, PageDemo, PageOperator
 from collector.sim.scene_config import SceneConfig
 from collector.teleop.server import TeleopServer, TeleopServerConfig
 from collector.teleop.session import SessionConfig
@@ -45,6 +46,7 @@ class PageRecordingConfig:
     # demo; at 0.1 the presses come about as fast, in simulated time, as a person's on a
     # page that keeps up (decision 029).
     sim_speed: float = 0.1
+    vary_scoop: bool = False  # each demo's scoop drawn from its seed, as the expert's are
 
     def conditions(self, episode: int) -> Conditions:
         position = self.positions[episode % len(self.positions)]
@@ -70,7 +72,13 @@ def page_session(config: PageRecordingConfig) -> Iterator[PageOperator]:
             tempfile.TemporaryDirectory() as profile,
             chromium_context(Path(profile), VIEWPORT) as context,
         ):
-            operator = PageOperator(context.new_page(), server.url, config.folder, scene)
+            operator = PageOperator(
+                context.new_page(),
+                server.url,
+                config.folder,
+                scene,
+                OperatorConfig(scoop_ranges=ScoopRanges() if config.vary_scoop else None),
+            )
             operator.open()
             yield operator
     finally:
@@ -141,6 +149,12 @@ def parse_args(argv: list[str] | None) -> PageRecordingConfig:
         default=defaults.sim_speed,
         help="the server's simulated seconds per wall second, in (0, 1]",
     )
+    parser.add_argument(
+        "--vary-scoop",
+        action="store_true",
+        help="draw each demo's scoop (entry and lift pitch, heights, drag line, heading) from "
+        "its seed, as the scripted expert draws its own; off: the default scoop every time",
+    )
     args = parser.parse_args(argv)
     if args.episodes < 1:
         parser.error("--episodes must be at least 1")
@@ -154,6 +168,7 @@ def parse_args(argv: list[str] | None) -> PageRecordingConfig:
         food_pieces=args.food_pieces,
         operator=args.operator,
         sim_speed=args.sim_speed,
+        vary_scoop=args.vary_scoop,
     )
 
 

@@ -22,6 +22,8 @@ from pathlib import Path
 import numpy as np
 from playwright.sync_api import Page
 
+from collector.expert.scoop import ScoopParams
+from collector.expert.scripted_expert import ScoopRanges, sample_scoop_params
 from collector.page_operator.plan import KeySequence, ScoopJogs, scoop_sequences
 from collector.sim.feeding_sim import FeedingSim
 from collector.sim.ik import SpoonIK
@@ -47,6 +49,10 @@ class OperatorConfig:
     lead_s: float = 1.0  # simulated seconds of queued jog kept ahead of the arm
     settle_s: float = 0.25  # simulated seconds let pass after the last step, before the stop
     jogs: ScoopJogs = field(default_factory=ScoopJogs)
+    # Each demo's scoop drawn from these ranges with the demo's seed, as the scripted expert
+    # draws its own (entry and lift pitch, heights, drag line and heading); None: the
+    # default scoop in every demo.
+    scoop_ranges: ScoopRanges | None = None
     page_timeout_s: float = 120.0  # the longest wait for anything on the page
 
 
@@ -125,7 +131,7 @@ class PageOperator:
             }
         )
         scene, pos_m, rot = start_pose(scene_config)
-        plan = scoop_sequences(scene, pos_m, rot, jogs=self.config.jogs)
+        plan = scoop_sequences(scene, pos_m, rot, self._scoop(conditions), self.config.jogs)
         before = set(self.folder.glob("*.mcap"))
         started_s = time.perf_counter()
         self.page.keyboard.press(EPISODE_KEYS[0])
@@ -214,6 +220,12 @@ class PageOperator:
         self._pick(label, value)
         self._jog_controls[label] = value
         return True
+
+    def _scoop(self, conditions: Conditions) -> ScoopParams | None:
+        ranges = self.config.scoop_ranges
+        if ranges is None:
+            return None
+        return sample_scoop_params(conditions.seed, ranges, hold_s=ScoopParams.hold_s)
 
     def _wait_until(self, perf_counter_s: float) -> None:
         wait_s = perf_counter_s - time.perf_counter()
