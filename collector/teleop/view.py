@@ -10,8 +10,8 @@ messages, the status too, once per drawn frame: a slow frame delays every messag
 browser without a GPU draws WebGL in software, where a frame's time grows with the
 triangles and the lighting. So nothing is sent while the scene holds still, and
 `ViewDetail` sets how finely the page draws: by default the arm's meshes simplified
-towards 1,000 faces each (38k faces for the arm and spoon instead of 121k), the food as 80-face
-spheres and no environment map; `FULL_DETAIL` draws what MuJoCo loads.
+towards 1,000 faces each (38k faces for the arm and spoon instead of 121k), the food as
+80-face spheres and no environment map; `FULL_DETAIL` draws what MuJoCo loads.
 """
 
 from __future__ import annotations
@@ -30,7 +30,7 @@ from collector.sim.scene_meshes import food_instances, moving_body_ids, visible_
 class ViewDetail:
     """How finely the page draws the scene."""
 
-    max_faces_per_mesh: int | None = 1000  # finer meshes are simplified towards it; None: as loaded
+    max_faces_per_mesh: int | None = 1000  # finer meshes simplified towards it; None: as loaded
     food_sphere_subdivisions: int = 1  # icosphere of 20 * 4**n faces per food piece
     environment_map: bool = False  # viser's image-based lighting on top of its default
     # lights (set by the server, once); it costs a software renderer a third of its frames
