@@ -1,7 +1,7 @@
 """Demonstrations recorded through the teleop page by the Playwright operator: actions, wall
 time and score per demonstration.
 
-    .venv/bin/python bench/bench_page_operator.py [--episodes 3] [--food-pieces N] [--keep DIR]
+    .venv/bin/python bench/bench_page_operator.py [--episodes 3] [--sim-speed S] [--keep DIR]
 
 Starts a `TeleopServer` on a free loopback port and a headless Chromium, and records
 `--episodes` demos through the page (TG bowl, granular food, P1, P2, P3 in turn, seeds 0, 1,
@@ -43,10 +43,19 @@ def main() -> None:
     parser.add_argument(
         "--keep", type=Path, help="record into this folder and keep the demos (default: a temp)"
     )
+    parser.add_argument(
+        "--sim-speed",
+        type=float,
+        default=PageRecordingConfig.sim_speed,
+        help="the server's simulated seconds per wall second",
+    )
     args = parser.parse_args()
     with tempfile.TemporaryDirectory() as temp:
         config = PageRecordingConfig(
-            args.keep or Path(temp), episodes=args.episodes, food_pieces=args.food_pieces
+            args.keep or Path(temp),
+            episodes=args.episodes,
+            food_pieces=args.food_pieces,
+            sim_speed=args.sim_speed,
         )
         demos = record_page_demos(config, on_demo=lambda demo: print(describe(demo), flush=True))
         kept_frames, still = [], []

@@ -43,9 +43,9 @@ class PageRecordingConfig:
     operator: str = "page-operator"  # the name written into every recording
     # The server's slow motion: headless Chromium draws the page on the CPU and answers a
     # key press slowly, so at full speed the arm would wait between presses for most of a
-    # demo; at 0.1 the presses come about as fast, in simulated time, as a person's on a
+    # demo; at 0.25 the presses come about as fast, in simulated time, as a person's on a
     # page that keeps up (decision 029).
-    sim_speed: float = 0.1
+    sim_speed: float = 0.25
     vary_scoop: bool = False  # each demo's scoop drawn from its seed, as the expert's are
 
     def conditions(self, episode: int) -> Conditions:
