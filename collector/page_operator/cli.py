@@ -152,7 +152,7 @@ def parse_args(argv: list[str] | None) -> PageRecordingConfig:
     parser.add_argument(
         "--vary-scoop",
         action="store_true",
-        help="draw each demo's scoop (entry and lift pitch, heights, drag line, heading) from "
+        help="draw each demo's scoop (entry and lift pitch, heights, drag line) from "
         "its seed, as the scripted expert draws its own; off: the default scoop every time",
     )
     args = parser.parse_args(argv)

@@ -50,8 +50,8 @@ class OperatorConfig:
     settle_s: float = 0.25  # simulated seconds let pass after the last step, before the stop
     jogs: ScoopJogs = field(default_factory=ScoopJogs)
     # Each demo's scoop drawn from these ranges with the demo's seed, as the scripted expert
-    # draws its own (entry and lift pitch, heights, drag line and heading); None: the
-    # default scoop in every demo.
+    # draws its own (entry and lift pitch, heights, drag line; the heading stays the
+    # page's); None: the default scoop in every demo.
     scoop_ranges: ScoopRanges | None = None
     page_timeout_s: float = 120.0  # the longest wait for anything on the page
 
