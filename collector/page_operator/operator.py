@@ -143,8 +143,7 @@ class PageOperator:
                 refused.append(sequence.what)
         self._wait_until(self._arm_done_s + self.config.settle_s / self._factor)
         self.page.keyboard.press(EPISODE_KEYS[1])
-        self._shown("Score: automatic")
-        status = self._status()
+        status = self._status_showing(_SCORE)  # the status itself: a review's text says it too
         score = _SCORE.search(status)
         recorded = _RECORDED.search(status)
         if score is None or recorded is None:
@@ -243,6 +242,15 @@ class PageOperator:
         no clock to wait on, while the factor, an average over a second, moves slowly."""
         match = _REAL_TIME_FACTOR.search(self._status())
         return 1.0 if match is None else min(1.0, max(float(match.group(1)), 0.01))
+
+    def _status_showing(self, pattern: re.Pattern[str]) -> str:
+        """The status line once it matches `pattern`."""
+        deadline_s = time.monotonic() + self.config.page_timeout_s
+        while pattern.search(status := self._status()) is None:
+            if time.monotonic() > deadline_s:
+                raise RuntimeError(f"the page's status never showed a score: {status!r}")
+            self.page.wait_for_timeout(100)
+        return status
 
     def _shown(self, text: str) -> None:
         self.page.get_by_text(text).first.wait_for(timeout=self._timeout_ms)
