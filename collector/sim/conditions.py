@@ -109,7 +109,7 @@ FOODS: dict[str, FoodSpec] = {
             solref=(0.02, 1.0),
             solimp=(0.9, 0.95, 0.001, 0.5, 2.0),
             fill_depth_m=0.022,
-            max_pieces=170,
+            max_pieces=300,
             rgba=(0.86, 0.62, 0.28, 1.0),
         ),
         FoodSpec(
@@ -122,7 +122,7 @@ FOODS: dict[str, FoodSpec] = {
             solref=(0.02, 1.0),
             solimp=(0.9, 0.95, 0.001, 0.5, 2.0),
             fill_depth_m=0.020,
-            max_pieces=220,
+            max_pieces=450,
             rgba=(0.35, 0.60, 0.95, 0.75),
         ),
         FoodSpec(
@@ -135,7 +135,7 @@ FOODS: dict[str, FoodSpec] = {
             solref=(0.03, 0.6),
             solimp=(0.5, 0.9, 0.004, 0.5, 2.0),
             fill_depth_m=0.030,
-            max_pieces=45,
+            max_pieces=60,
             rgba=(0.90, 0.20, 0.35, 0.85),
             bond_solref=(0.05, 1.0),
             bond_break_strain=0.05,
