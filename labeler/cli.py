@@ -138,8 +138,12 @@ def parse_args(argv: list[str] | None = None) -> LabelArgs:
         prog="avil-label", description="Label bowl boxes in recorded frames (a web page)."
     )
     parser.add_argument("recordings_folder", type=Path, help="folder of *.mcap recordings")
-    parser.add_argument("--host", default="127.0.0.1", help="address to bind (loopback)")
-    parser.add_argument("--port", type=int, default=8765)
+    parser.add_argument(
+        "--host", default="127.0.0.1", help="address to bind (default: %(default)s, loopback)"
+    )
+    parser.add_argument(
+        "--port", type=int, default=8765, help="port to serve the page on (default: %(default)s)"
+    )
     parser.add_argument("--allow-remote", action="store_true", help="allow a non-loopback host")
     parser.add_argument("--token", help="token every request must carry (needed off loopback)")
     parser.add_argument(
@@ -154,7 +158,13 @@ def parse_args(argv: list[str] | None = None) -> LabelArgs:
         help="open never-labeled recordings empty instead of with their ground-truth boxes",
     )
     action = parser.add_mutually_exclusive_group()
-    action.add_argument("--export", type=ExportFormat, choices=list(ExportFormat))
+    action.add_argument(
+        "--export",
+        type=ExportFormat,
+        choices=list(ExportFormat),
+        help="write the labels in this format into RECORDINGS_FOLDER/exports/ and exit, "
+        "instead of serving the page (voc and yolo: LabelImg's formats)",
+    )
     action.add_argument("--import-voc", type=Path, help="a folder of LabelImg VOC XML files")
     parser.add_argument("--verified-only", action="store_true", help="export verified frames")
     namespace = parser.parse_args(argv)

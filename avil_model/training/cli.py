@@ -34,12 +34,28 @@ class _OneLineErrorParser(argparse.ArgumentParser):
 
 def parse_config(argv: Sequence[str] | None = None) -> TrainConfig:
     defaults, network = TrainConfig(recordings=Path()), NetworkConfig()
-    parser = _OneLineErrorParser(prog="avil-train", description=__doc__.split("\n")[0])
+    parser = _OneLineErrorParser(
+        prog="avil-train",
+        description=__doc__.split("\n")[0],
+        formatter_class=argparse.ArgumentDefaultsHelpFormatter,
+    )
     parser.add_argument("recordings", type=Path, help="folder of labeled *.mcap recordings")
     parser.add_argument("--output", type=Path, default=defaults.output, help="run folder")
-    parser.add_argument("--epochs", type=int, help="epochs of both stages")
-    parser.add_argument("--stage1-epochs", type=int, default=defaults.stage1_epochs)
-    parser.add_argument("--stage2-epochs", type=int, default=defaults.stage2_epochs)
+    parser.add_argument(
+        "--epochs", type=int, help="epochs of both stages (overrides the two below)"
+    )
+    parser.add_argument(
+        "--stage1-epochs",
+        type=int,
+        default=defaults.stage1_epochs,
+        help="epochs of stage 1 (f1, the attention, on the labeled masks)",
+    )
+    parser.add_argument(
+        "--stage2-epochs",
+        type=int,
+        default=defaults.stage2_epochs,
+        help="epochs of stage 2 (the head, f2-f4, on the joint trajectories)",
+    )
     parser.add_argument(
         "--resolution",
         default=f"{network.image_width_px}x{network.image_height_px}",
@@ -48,9 +64,15 @@ def parse_config(argv: Sequence[str] | None = None) -> TrainConfig:
     parser.add_argument(
         "--widths", default=",".join(map(str, network.conv_widths)), help="f1's 4 conv widths"
     )
-    parser.add_argument("--batch-size", type=int, default=defaults.batch_size)
-    parser.add_argument("--stage1-lr", type=float, default=defaults.stage1_lr)
-    parser.add_argument("--stage2-lr", type=float, default=defaults.stage2_lr)
+    parser.add_argument(
+        "--batch-size", type=int, default=defaults.batch_size, help="samples per batch, both stages"
+    )
+    parser.add_argument(
+        "--stage1-lr", type=float, default=defaults.stage1_lr, help="stage 1's Adam learning rate"
+    )
+    parser.add_argument(
+        "--stage2-lr", type=float, default=defaults.stage2_lr, help="stage 2's Adam learning rate"
+    )
     parser.add_argument(
         "--stage2-joint-noise-rad",
         type=float,
@@ -85,9 +107,25 @@ def parse_config(argv: Sequence[str] | None = None) -> TrainConfig:
         action="store_true",
         help="train f1 on the frames as recorded (default: random zoom, bowl paint, colours)",
     )
-    parser.add_argument("--validation-fraction", type=float, default=defaults.validation_fraction)
-    parser.add_argument("--seed", type=int, default=defaults.seed)
-    parser.add_argument("--checkpoint-every-steps", type=int, default=0)
+    parser.add_argument(
+        "--validation-fraction",
+        type=float,
+        default=defaults.validation_fraction,
+        help="share of the episodes held out for validation (whole episodes)",
+    )
+    parser.add_argument(
+        "--seed",
+        type=int,
+        default=defaults.seed,
+        help="seed of the split, the init and the batches",
+    )
+    parser.add_argument(
+        "--checkpoint-every-steps",
+        type=int,
+        default=0,
+        help="also save a resumable checkpoint every N optimizer steps (0: at each epoch's end "
+        "only)",
+    )
     parser.add_argument("--resume", action="store_true", help="continue the run in --output")
     parser.add_argument(
         "--stage1-from",

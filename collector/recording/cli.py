@@ -41,21 +41,29 @@ def _parser() -> argparse.ArgumentParser:
     default_folder = contract.DEFAULT_RECORDINGS_DIR
 
     listing = commands.add_parser("list", help="recordings in a folder, one line each")
-    listing.add_argument("folder", nargs="?", type=Path, default=default_folder)
+    listing.add_argument(
+        "folder", nargs="?", type=Path, default=default_folder, help="(default: %(default)s)"
+    )
     listing.set_defaults(command=_list)
 
     show = commands.add_parser("show", help="everything one recording says about itself")
-    show.add_argument("file", type=Path)
+    show.add_argument("file", type=Path, help="the recording (*.mcap)")
     show.set_defaults(command=_show)
 
     verify = commands.add_parser("verify", help="check a recording against the contract")
-    verify.add_argument("file", type=Path)
+    verify.add_argument("file", type=Path, help="the recording (*.mcap)")
     verify.set_defaults(command=_verify)
 
     recover = commands.add_parser(
         "recover", help="turn the partial files of a folder, or one damaged file, into recordings"
     )
-    recover.add_argument("path", nargs="?", type=Path, default=default_folder)
+    recover.add_argument(
+        "path",
+        nargs="?",
+        type=Path,
+        default=default_folder,
+        help="a folder (its *.partial.mcap files) or one file (default: %(default)s)",
+    )
     recover.set_defaults(command=_recover)
 
     trim_help = "keep frames A to B of a recording; the trimmed copy replaces it atomically"
@@ -84,7 +92,7 @@ def _parser() -> argparse.ArgumentParser:
     trim.set_defaults(command=_trim)
 
     delete = commands.add_parser("delete", help="delete one recording")
-    delete.add_argument("file", type=Path)
+    delete.add_argument("file", type=Path, help="the recording (*.mcap)")
     delete.add_argument("--yes", action="store_true", help="do not ask for confirmation")
     delete.set_defaults(command=_delete)
 

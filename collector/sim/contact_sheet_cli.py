@@ -29,11 +29,36 @@ def _parser() -> argparse.ArgumentParser:
         description="Render every bowl × food × position (and a scene per distractor set) "
         "to a PNG.",
     )
-    parser.add_argument("--output", type=Path, default=Path("contact_sheet.png"))
-    parser.add_argument("--width-px", type=int, default=CameraConfig.width_px)
-    parser.add_argument("--height-px", type=int, default=CameraConfig.height_px)
-    parser.add_argument("--seed", type=int, default=0)
-    parser.add_argument("--settle-s", type=float, default=SETTLE_S)
+    parser.add_argument(
+        "--output",
+        type=Path,
+        default=Path("contact_sheet.png"),
+        help="the PNG written (default: %(default)s)",
+    )
+    parser.add_argument(
+        "--width-px",
+        type=int,
+        default=CameraConfig.width_px,
+        help="width of each scene's camera image (default: %(default)s)",
+    )
+    parser.add_argument(
+        "--height-px",
+        type=int,
+        default=CameraConfig.height_px,
+        help="height of each scene's camera image (default: %(default)s)",
+    )
+    parser.add_argument(
+        "--seed",
+        type=int,
+        default=0,
+        help="scene seed of every scene: bowl jitter, food packing (default: %(default)s)",
+    )
+    parser.add_argument(
+        "--settle-s",
+        type=float,
+        default=SETTLE_S,
+        help="simulated seconds the food settles before each image (default: %(default)s)",
+    )
     add_conditions_argument(parser)
     for pick in _PICKS:
         kind = pick.replace("_", " ")

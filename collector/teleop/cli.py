@@ -117,7 +117,9 @@ def _parser() -> argparse.ArgumentParser:
         default=contract.DEFAULT_RECORDINGS_DIR,
         help="recordings folder the episodes are written to (default: %(default)s)",
     )
-    parser.add_argument("--port", type=int, default=8080, help="default: %(default)s")
+    parser.add_argument(
+        "--port", type=int, default=8080, help="port to serve the page on (default: %(default)s)"
+    )
     parser.add_argument(
         "--host", default=LOOPBACK_HOST, help="address to bind (default: %(default)s)"
     )
@@ -138,7 +140,11 @@ def _parser() -> argparse.ArgumentParser:
         metavar="NAME",
         help="a name remote browsers use for this machine (repeatable)",
     )
-    parser.add_argument("--operator", default="operator", help="your name, in each recording")
+    parser.add_argument(
+        "--operator",
+        default="operator",
+        help="your name, written into each recording (default: %(default)s)",
+    )
     parser.add_argument(
         "--sim-speed",
         type=float,
@@ -172,7 +178,12 @@ def _parser() -> argparse.ArgumentParser:
         default=defaults.distractor_set,
         help="the props --distractors places (default: %(default)s)",
     )
-    parser.add_argument("--seed", type=int, default=defaults.seed)
+    parser.add_argument(
+        "--seed",
+        type=int,
+        default=defaults.seed,
+        help="the first scene's seed: bowl jitter and food packing (default: %(default)s)",
+    )
     return parser
 
 
