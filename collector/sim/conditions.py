@@ -40,9 +40,8 @@ class FoodSpec:
     solref: tuple[float, float]  # contact time constant (s), damping ratio: softness
     solimp: tuple[float, float, float, float, float]  # dmin, dmax, width, midpoint, power
     fill_depth_m: float  # target depth of the food layer in the bowl
-    # Cap that keeps physics + rendering real-time on 2 cores. In the 18 cm bowl it leaves
-    # granular and liquid food about 2/3 as deep as in the glass bowl (top piece centres
-    # 1.3 and 1.0 cm above the floor, against 2.0 and 1.6 cm).
+    # Cap that keeps physics + rendering real-time on 2 cores: above every paper bowl's count,
+    # so each of them is filled to `fill_depth_m`; it only bounds a condition file's large bowl.
     max_pieces: int
     rgba: tuple[float, float, float, float]
     # Cohesion: soft bonds between touching pieces that tear when stretched (None: no bonds).
