@@ -1,7 +1,8 @@
 """Demonstrations recorded through the teleop page by the Playwright operator: actions, wall
 time and score per demonstration.
 
-    .venv/bin/python bench/bench_page_operator.py [--episodes 3] [--sim-speed S] [--keep DIR]
+    .venv/bin/python bench/bench_page_operator.py [--episodes 3] [--sim-speed S]
+        [--food-pieces N] [--keep DIR]
 
 Starts a `TeleopServer` on a free loopback port and a headless Chromium, and records
 `--episodes` demos through the page (TG bowl, granular food, P1, P2, P3 in turn, seeds 0, 1,
@@ -47,7 +48,7 @@ def main() -> None:
         "--sim-speed",
         type=float,
         default=PageRecordingConfig.sim_speed,
-        help="the server's simulated seconds per wall second",
+        help="the server's simulated seconds per wall second (default: %(default)s)",
     )
     args = parser.parse_args()
     with tempfile.TemporaryDirectory() as temp:

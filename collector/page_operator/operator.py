@@ -248,7 +248,9 @@ class PageOperator:
         deadline_s = time.monotonic() + self.config.page_timeout_s
         while pattern.search(status := self._status()) is None:
             if time.monotonic() > deadline_s:
-                raise RuntimeError(f"the page's status never showed a score: {status!r}")
+                raise RuntimeError(
+                    f"the page's status never matched {pattern.pattern!r}: {status!r}"
+                )
             self.page.wait_for_timeout(100)
         return status
 
