@@ -1,6 +1,7 @@
 """Training data: episodes from recordings, bowl labels, samples and the augmentations."""
 
 from avil_model.data.bowl_paint import BowlPaint
+from avil_model.data.clutter_paste import ClutterPaste
 from avil_model.data.colour_jitter import ColourJitter
 from avil_model.data.episodes import Episode, load_episodes
 from avil_model.data.history_slowdown import HistorySlowdown
@@ -11,6 +12,7 @@ from avil_model.data.zoom_jitter import ZoomJitter
 
 __all__ = [
     "BowlPaint",
+    "ClutterPaste",
     "ColourJitter",
     "Episode",
     "FrameLabel",

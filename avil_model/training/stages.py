@@ -11,6 +11,7 @@ from torch import nn
 
 from avil_model.config import TrainConfig
 from avil_model.data.bowl_paint import BowlPaint
+from avil_model.data.clutter_paste import ClutterPaste
 from avil_model.data.colour_jitter import ColourJitter
 from avil_model.data.history_slowdown import HistorySlowdown
 from avil_model.data.joint_offset import JointOffset
@@ -67,16 +68,16 @@ def attention_stage(
     device: torch.device,
 ) -> Stage:
     """Stage 1: `trained` (f1, or f1 under DDP) with BCE of its logits against the masks,
-    on samples zoomed, their bowl painted and colour-jittered unless `config.augment` is
-    off."""
-    zoom, paint, recolour = ZoomJitter(), BowlPaint(), ColourJitter()
+    on samples zoomed, cluttered, their bowl painted and colour-jittered unless
+    `config.augment` is off."""
+    zoom, clutter, paint, recolour = ZoomJitter(), ClutterPaste(), BowlPaint(), ColourJitter()
 
     def batch_loss(indices: torch.Tensor) -> torch.Tensor:
         images = images_to_input(train.images[train.labeled_frames[indices]], device)
         masks = train.masks[indices].to(device).float()
         if config.augment:
             images, masks = zoom(images, masks)
-            images = recolour(paint(images, masks))
+            images = recolour(paint(clutter(images, masks), masks))
         with autocast(device, config.bf16):
             logits = trained(images)
         return F.binary_cross_entropy_with_logits(logits.float(), masks)

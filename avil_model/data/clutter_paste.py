@@ -1,0 +1,105 @@
+"""Stage 1's clutter augmentation: random solid shapes pasted on the image, clear of the bowl.
+
+Every demonstration shows the bowl alone on the table, so f1 learns "the one object on the
+table" rather than "the bowl": with kitchen props beside the bowl its map lights them too
+(the bottle, the jar, the knife's white blade) and the centroid, the mean of the map's
+plateau, leaves the bowl. So in half the images a few shapes of random colour, size,
+elongation and angle (ellipses and rectangles, shaded along their length, half of them in
+two colours split across the length like a knife's handle and blade or a jar's lid, with a
+one-pixel soft edge like a downscaled render) are pasted where they do not touch the bowl's box, and
+the mask stays as it was: the shapes are negatives f1 must leave dark.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import torch
+
+from avil_model.network.avil_network import pixel_centres_xy
+
+
+@dataclass(frozen=True)
+class ClutterPaste:
+    """Per-image random shapes pasted outside the mask's bounding box."""
+
+    probability: float = 0.5  # share of images that get clutter
+    slots: int = 5  # shapes tried per image
+    slot_probability: float = 0.6  # each slot's chance of a shape
+    # Half the shape's long axis over the image width: from a knife's handle's width to
+    # past a bottle's height at the camera's distance.
+    half_length_range: tuple[float, float] = (0.015, 0.09)
+    aspect_range: tuple[float, float] = (0.15, 1.0)  # short axis over long axis
+    margin_px: float = 1.0  # kept free around the bowl's box
+
+    def __call__(self, images: torch.Tensor, masks: torch.Tensor) -> torch.Tensor:
+        """Copy of float images (batch, 3, H, W) in [0, 1] with shapes pasted clear of the
+        box masks (batch, 1, H, W); draws from torch's global RNG (saved in every
+        checkpoint). The masks are unchanged, so they are not returned."""
+        batch, _, height_px, width_px = images.shape
+        device = images.device
+        shape = (batch, self.slots)
+        present = (torch.rand(batch, 1) < self.probability) & (
+            torch.rand(shape) < self.slot_probability
+        )
+        centre_x_px = torch.rand(shape) * width_px
+        centre_y_px = torch.rand(shape) * height_px
+        half_long_px = torch.empty(shape).uniform_(*self.half_length_range) * width_px
+        half_short_px = half_long_px * torch.empty(shape).uniform_(*self.aspect_range)
+        angle_rad = torch.rand(shape) * torch.pi
+        rectangle = torch.rand(shape) < 0.5
+        colour = torch.rand(batch, self.slots, 3)
+        second_colour = torch.rand(batch, self.slots, 3)
+        # Where along the length the second colour starts; past the end: one colour.
+        split = torch.where(torch.rand(shape) < 0.5, torch.empty(shape).uniform_(-0.6, 0.6), 2.0)
+        shade_range = torch.empty(shape).uniform_(0.0, 0.6)
+
+        present &= clear_of_box(
+            masks.cpu(), centre_x_px, centre_y_px, half_long_px + self.margin_px
+        )
+        xs, ys = pixel_centres_xy(height_px, width_px, torch.device("cpu"))
+        dx = xs[None, None, None, :] * width_px - centre_x_px[..., None, None]
+        dy = ys[None, None, :, None] * height_px - centre_y_px[..., None, None]
+        cos, sin = angle_rad.cos()[..., None, None], angle_rad.sin()[..., None, None]
+        along = (dx * cos + dy * sin) / half_long_px[..., None, None]  # -1..1 inside
+        across = (-dx * sin + dy * cos) / half_short_px[..., None, None]
+        long_px, short_px = half_long_px[..., None, None], half_short_px[..., None, None]
+        ellipse_cover = ((1 - (along**2 + across**2).sqrt()) * short_px + 0.5).clamp(0, 1)
+        rectangle_cover = ((1 - along.abs()) * long_px + 0.5).clamp(0, 1) * (
+            (1 - across.abs()) * short_px + 0.5
+        ).clamp(0, 1)
+        cover = torch.where(rectangle[..., None, None], rectangle_cover, ellipse_cover)
+        cover = cover * present[..., None, None]  # (batch, slots, H, W)
+        shade = 1.0 - shade_range[..., None, None] * (along.clamp(-1, 1) + 1) / 2
+
+        pasted = images.clone()
+        for slot in range(self.slots):
+            weight = cover[:, slot, None].to(device)
+            second = along[:, slot, None] > split[:, slot, None, None, None]
+            base = torch.where(
+                second, second_colour[:, slot, :, None, None], colour[:, slot, :, None, None]
+            )
+            paint = (base * shade[:, slot, None]).to(device)
+            pasted = pasted * (1.0 - weight) + paint * weight
+        return pasted.clamp_(0.0, 1.0)
+
+
+def clear_of_box(
+    masks: torch.Tensor,
+    centre_x_px: torch.Tensor,
+    centre_y_px: torch.Tensor,
+    radius_px: torch.Tensor,
+) -> torch.Tensor:
+    """(batch, slots) whether each circle lies wholly outside its image's mask bounding box
+    (pixel units, box edges at pixel borders); True everywhere for an empty mask."""
+    height_px, width_px = masks.shape[-2:]
+    rows = masks.amax(dim=3)[:, 0] > 0  # (batch, H)
+    columns = masks.amax(dim=2)[:, 0] > 0  # (batch, W)
+    empty = ~rows.any(dim=1)
+    top = rows.float().argmax(dim=1)
+    bottom = height_px - rows.flip(1).float().argmax(dim=1)
+    left = columns.float().argmax(dim=1)
+    right = width_px - columns.flip(1).float().argmax(dim=1)
+    gap_x = (left[:, None] - centre_x_px).clamp_min(0) + (centre_x_px - right[:, None]).clamp_min(0)
+    gap_y = (top[:, None] - centre_y_px).clamp_min(0) + (centre_y_px - bottom[:, None]).clamp_min(0)
+    return ((gap_x**2 + gap_y**2).sqrt() > radius_px) | empty[:, None]
