@@ -54,9 +54,10 @@ class ClutterPaste:
         split = torch.where(torch.rand(shape) < 0.5, torch.empty(shape).uniform_(-0.6, 0.6), 2.0)
         shade_range = torch.empty(shape).uniform_(0.0, 0.6)
 
-        present &= clear_of_box(
-            masks.cpu(), centre_x_px, centre_y_px, half_long_px + self.margin_px
-        )
+        # A rectangle's corners reach hypot(long, short) from its centre; the soft edge
+        # half a pixel more.
+        reach_px = torch.hypot(half_long_px, half_short_px) + 0.5 + self.margin_px
+        present &= clear_of_box(masks.cpu(), centre_x_px, centre_y_px, reach_px)
         xs, ys = pixel_centres_xy(height_px, width_px, torch.device("cpu"))
         dx = xs[None, None, None, :] * width_px - centre_x_px[..., None, None]
         dy = ys[None, None, :, None] * height_px - centre_y_px[..., None, None]
