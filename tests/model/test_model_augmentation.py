@@ -1,5 +1,6 @@
 """Stage 1's augmentation: channels reordered and tinted per image with no pixel moved;
-image and mask zoomed together about the bowl; the bowl's ellipse painted."""
+image and mask zoomed together about the bowl; shapes pasted clear of the bowl's box; the
+bowl's ellipse painted."""
 
 from __future__ import annotations
 
@@ -8,6 +9,7 @@ import itertools
 import torch
 
 from avil_model.data.bowl_paint import BowlPaint, elliptic_radius
+from avil_model.data.clutter_paste import ClutterPaste, clear_of_box
 from avil_model.data.colour_jitter import ColourJitter
 from avil_model.data.zoom_jitter import ZoomJitter, mask_centre
 
@@ -124,3 +126,57 @@ def test_bowl_paint_leaves_images_it_does_not_draw_and_repeats_on_resume() -> No
     assert 0.3 < float(changed) < 0.7  # about half the images painted
     torch.manual_seed(5)
     assert torch.equal(BowlPaint()(images, masks), first)
+
+
+def test_clutter_covers_the_table_but_never_the_bowl_s_box() -> None:
+    images = torch.rand(32, 3, 72, 96)
+    masks = torch.zeros(32, 1, 72, 96)
+    masks[:, :, 20:34, 30:50] = 1.0
+    masks[-1] = 0.0  # no labeled bowl: shapes may go anywhere
+    torch.manual_seed(0)
+
+    clutter = ClutterPaste(probability=1.0, slot_probability=1.0, margin_px=0.0)
+    pasted = clutter(images, masks)
+
+    changed = (pasted != images).any(dim=1)  # (batch, H, W)
+    assert not changed[:-1, 20:34, 30:50].any()
+    share = changed[:-1].float().mean(dim=(1, 2))
+    assert (share > 0.005).float().mean() > 0.9  # nearly every image got a visible shape
+    assert changed[-1, 20:34, 30:50].any() or changed[-1].float().mean() > 0.005
+    assert pasted.min() >= 0 and pasted.max() <= 1
+
+
+def test_clutter_is_solid_shapes_of_their_own_colour_not_noise() -> None:
+    images = torch.zeros(8, 3, 72, 96)
+    masks = torch.zeros(8, 1, 72, 96)
+    torch.manual_seed(3)
+    clutter = ClutterPaste(probability=1.0, slot_probability=1.0, slots=1)
+    pasted = clutter(images, masks)
+    for image in pasted:
+        covered = image.amax(dim=0) > 0
+        assert covered.any()
+        rows, columns = covered.nonzero(as_tuple=True)
+        extent_px = max(int(rows.max() - rows.min()), int(columns.max() - columns.min())) + 1
+        assert 2 <= extent_px <= 2 * 0.09 * 96 + 2  # one shape, no longer than its range
+
+
+def test_clear_of_box_measures_from_the_box_s_edge() -> None:
+    masks = torch.zeros(1, 1, 10, 10)
+    masks[:, :, 2:4, 2:4] = 1.0  # box x 2..4, y 2..4 in pixel-border units
+    centres_x = torch.tensor([[7.0, 7.0, 3.0]])
+    centres_y = torch.tensor([[3.0, 3.0, 3.0]])
+    radii = torch.tensor([[2.9, 3.1, 0.1]])
+    assert clear_of_box(masks, centres_x, centres_y, radii).tolist() == [[True, False, False]]
+
+
+def test_clutter_leaves_images_it_does_not_draw_and_repeats_on_resume() -> None:
+    images = torch.rand(64, 3, 24, 32)
+    masks = torch.zeros(64, 1, 24, 32)
+    masks[:, :, 10:14, 12:18] = 1.0
+    assert torch.equal(ClutterPaste(probability=0.0)(images, masks), images)
+    torch.manual_seed(5)
+    first = ClutterPaste()(images, masks)
+    changed = (first != images).flatten(1).any(dim=1).float().mean()
+    assert 0.3 < float(changed) < 0.6  # about half the images, less those whose shapes missed
+    torch.manual_seed(5)
+    assert torch.equal(ClutterPaste()(images, masks), first)
