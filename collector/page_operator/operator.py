@@ -2,14 +2,15 @@
 
 It does what a person at the page does, with Playwright's mouse and keyboard: it picks the
 scene's conditions in the page's Scene panel, presses R, plays the planned scoop as jog-key
-sequences (`collector.page_operator.plan`), picking each sequence's jog step and speed in
-the page's dropdowns, presses R again, accepts the review's default trim and saves with K.
+sequences (`collector.page_operator.plan`), setting each sequence's jog step and speed with
+the page's step and speed keys, presses R again, accepts the review's default trim and saves with K.
 The page queues the presses and goes through them at the jog speed; the operator presses
 as a person tapping a key does, keeping a little motion queued ahead of the arm
-(`OperatorConfig.lead_s`), so the arm never stops between steps or legs. It reads only the
-page: the status line's real-time factor (to know how long the queued steps take) and the
-automatic score. Where the cup starts and where the bowl is it computes from the scene it
-chose, as `collector.sim` builds it.
+(`OperatorConfig.lead_s`), so the arm never stops between steps or legs: a step or speed
+key costs what a jog key costs, where working a dropdown takes seconds of a headless page.
+It reads only the page: the status line's real-time factor (to know how long the queued
+steps take) and the automatic score. Where the cup starts and where the bowl is it
+computes from the scene it chose, as `collector.sim` builds it.
 """
 
 from __future__ import annotations
@@ -31,6 +32,7 @@ from collector.sim.scene import Scene, build_scene
 from collector.sim.scene_config import SceneConfig
 from collector.sim.station import SimStation
 from collector.teleop.gui import SHORTCUTS, Action
+from collector.teleop.jog import JogChange
 
 _HOTKEYS = {shortcut.action: shortcut.hotkey.lower() for shortcut in SHORTCUTS}
 # Start, stop, save (the default trim accepted as shown): the page's own shortcuts.
@@ -109,14 +111,17 @@ class PageOperator:
         self.config = config or OperatorConfig()
         self._timeout_ms = self.config.page_timeout_s * 1e3
         self._arm_done_s = 0.0  # when (perf_counter) the arm ends the steps queued so far
-        self._jog_controls: dict[str, str] = {}  # what this operator set the jog dropdowns to
+        self._jog_controls: dict[str, str] = {}  # what the page's jog step and speed show
         self._factor = 1.0  # the page's real-time factor, as last read
 
     def open(self) -> None:
         """Load the page and wait until its controls are drawn."""
         self.page.goto(self.url)
         self._start_button().wait_for(timeout=self._timeout_ms)
-        self._jog_controls = {}
+        self._jog_controls = {
+            setting: self._labelled(label).input_value()
+            for setting, label in (("step", "Jog step"), ("speed", "Jog speed"))
+        }
 
     def record(self, conditions: Conditions) -> PageDemo:
         """Pick `conditions` on the page and record, review and save one scoop."""
@@ -196,13 +201,12 @@ class PageOperator:
     def _play(self, sequence: KeySequence) -> None:
         """Set the sequence's step and speed and press its key, each press once the queued
         steps are down to `lead_s` of motion (in simulated time). The real-time factor is
-        read again only where a dropdown changes: every read of the page is a second or
-        more in which the queue runs down."""
-        changed = [
-            self._set_jog_control("Jog step", sequence.step.label),
-            self._set_jog_control("Jog speed", sequence.speed.label),
-        ]
-        if any(changed):
+        read where the arm stands (before the first leg): every read of the page is a
+        second or more in which the queue would run down."""
+        idle = time.perf_counter() >= self._arm_done_s
+        changed = [self._set_jog("step", sequence.step.label)]
+        changed.append(self._set_jog("speed", sequence.speed.label))
+        if idle and any(changed):
             self._factor = self._real_time_factor()
         key = sequence.jog.hotkey.lower()
         step_wall_s = sequence.speed.duration_s(sequence.jog, sequence.step) / self._factor
@@ -211,14 +215,20 @@ class PageOperator:
             self.page.keyboard.press(key)
             self._arm_done_s = max(self._arm_done_s, time.perf_counter()) + step_wall_s
 
-    def _set_jog_control(self, label: str, value: str) -> bool:
-        """Pick `value` in a jog dropdown unless this operator last set it so; whether it
-        picked."""
-        if self._jog_controls.get(label) == value:
-            return False
-        self._pick(label, value)
-        self._jog_controls[label] = value
-        return True
+    def _set_jog(self, setting: str, label: str) -> bool:
+        """Press the page's step or speed key until `setting` shows `label`; whether it
+        pressed. The page goes through keys in order, so the next jog press takes them."""
+        more, less = {
+            "step": (JogChange.LARGER_STEP, JogChange.SMALLER_STEP),
+            "speed": (JogChange.FASTER, JogChange.SLOWER),
+        }[setting]
+        labels = [choice.label for choice in more.choices]
+        notches = labels.index(label) - labels.index(self._jog_controls[setting])
+        key = (more if notches > 0 else less).hotkey.lower()
+        for _ in range(abs(notches)):
+            self.page.keyboard.press(key)
+        self._jog_controls[setting] = label
+        return notches != 0
 
     def _scoop(self, conditions: Conditions) -> ScoopParams | None:
         ranges = self.config.scoop_ranges

@@ -8,8 +8,8 @@ the keys move along the table axes, so the approach takes one sequence per axis.
 takes the coarse step; the legs through the air (over the bowl, tilting in, down to above
 the rim) take the fast jog speed, the rest (into the food, the drag, the tip-up, the lift)
 the default one. The page goes through the presses without stopping between them, and the
-operator changes the page's step or speed only between the legs through the air and the
-rest, so the arm never waits for a dropdown in the food.
+operator changes the speed once, with the page's speed key, while the last air steps are
+still queued, so the arm does not stop above the rim.
 """
 
 from __future__ import annotations

@@ -23,7 +23,7 @@ from collector.recording.contract import JOINT_NAMES
 from collector.recording.recovery import RecoveryResult
 from collector.sim.scene_config import SceneConfig
 from collector.teleop.data_warnings import DataWarning, WarningThresholds, long_episode
-from collector.teleop.jog import Jog
+from collector.teleop.jog import Jog, JogChange
 from collector.teleop.limits import WorkspaceLimits
 from collector.teleop.review import EpisodeReview
 from collector.teleop.teach_panel import TeachPanel, add_teach_panel
@@ -137,7 +137,7 @@ def build_gui(
     joint_range_rad: np.ndarray,
     camera_rgb: np.ndarray,
     limits: WorkspaceLimits,
-    on_action: Callable[[Action | Jog], None],
+    on_action: Callable[[Action | Jog | JogChange], None],
 ) -> TeleopGui:
     """Add the controls to `server`'s page; every button and key calls `on_action`. The
     scene dropdowns list the names of `scene.conditions`; `limits` bound the tilt."""

@@ -5,6 +5,9 @@ The keys are ones viser leaves free (W A S D Q E and the arrows move its camera,
 shortcuts take R K X G N U 1 7 0): the translation keys sit as on a numeric keypad seen from
 behind the robot (8 away from it, 2 towards it, 4 to its left, 6 to its right, 9 up, 3 down).
 A jog that would break a limit is refused, not clamped, so one press is always one whole step.
+Four more keys move the jog step (Y larger, H smaller) and speed (P faster, L slower) one notch,
+each pair one above the other, so a person changes them without leaving the keyboard and the
+arm keeps going through its queue meanwhile.
 
 Presses queue: the arm goes through the queued steps in order at the page's jog speed, without
 stopping between them, so tapping a key moves the spoon at a steady speed, as a teach
@@ -110,6 +113,28 @@ JOG_SPEEDS: tuple[JogSpeed, ...] = (
 )
 DEFAULT_JOG_SPEED = JOG_SPEEDS[1]  # about the scripted expert's speed through the food
 MAX_JOG_LEAD_S = 2.0  # the most queued motion, at its jog speed, a press may add to
+
+
+class JogChange(enum.Enum):
+    """A key that moves the jog step or speed one notch: its label, viser hotkey, which
+    setting ("step" or "speed") and which way."""
+
+    LARGER_STEP = ("larger jog step", "Y", "step", 1)
+    SMALLER_STEP = ("smaller jog step", "H", "step", -1)
+    FASTER = ("faster jog speed", "P", "speed", 1)
+    SLOWER = ("slower jog speed", "L", "speed", -1)
+
+    def __init__(self, label: str, hotkey: str, setting: str, sign: int) -> None:
+        self.label = label
+        self.hotkey = hotkey
+        self.setting = setting
+        self.sign = sign
+
+    @property
+    def choices(self) -> tuple[JogStep, ...] | tuple[JogSpeed, ...]:
+        """The setting's notches, smallest first."""
+        return JOG_STEPS if self.setting == "step" else JOG_SPEEDS
+
 
 _TABLE_AXES = {JogAxis.X: 0, JogAxis.Y: 1, JogAxis.Z: 2}
 _ANGLES = {JogAxis.PITCH: "pitch_rad", JogAxis.HEADING: "heading_rad", JogAxis.ROLL: "roll_rad"}

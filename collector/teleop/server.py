@@ -1,10 +1,11 @@
 """`TeleopServer`: the browser teleop page (viser) around a `TeleopSession`.
 
 Threads: viser calls the GUI and handle callbacks on its own threads; they only queue an
-`Action` or a `Jog` or store the latest handle pose. One simulation thread owns the session:
-each 60 Hz tick it applies the queued actions and the newest handle pose, steps the physics
-(recording when asked), sends the body and food poses to the page at `view_hz`, and the
-camera image and status at lower rates, then waits for the wall clock when it is ahead.
+`Action`, a `Jog` or a `JogChange`, or store the latest handle pose. One simulation thread
+owns the session: each 60 Hz tick it applies the queued actions and the newest handle pose,
+steps the physics (recording when asked), sends the body and food poses to the page at
+`view_hz`, and the camera image and status at lower rates, then waits for the wall clock
+when it is ahead.
 
 Every HTTP request and WebSocket upgrade first meets the server's `AccessPolicy`
 (`collector.teleop.access`, hooked into viser by `collector.teleop.viser_guard`): other
@@ -43,7 +44,7 @@ from collector.teleop.gui import (
     wrapping_html,
 )
 from collector.teleop.handles import HandlesConfig, TeachHandles
-from collector.teleop.jog import MAX_JOG_LEAD_S, Jog, jogged_pose
+from collector.teleop.jog import MAX_JOG_LEAD_S, Jog, JogChange, jogged_pose
 from collector.teleop.latency import LatencyLog
 from collector.teleop.realtime_pacer import RealTimePacer
 from collector.teleop.session import EpisodeState, SessionConfig, TeleopSession
@@ -105,7 +106,7 @@ class TeleopServer:
             )
         self.server.initial_camera.position = config.view_from_m
         self.server.initial_camera.look_at = config.view_at_m
-        self._actions: queue.Queue[Action | Jog] = queue.Queue()
+        self._actions: queue.Queue[Action | Jog | JogChange] = queue.Queue()
         self._gizmo_lock = threading.Lock()
         self._joint_goal: np.ndarray | None = None
         self._tilt_goal_deg: float | None = None
@@ -154,8 +155,9 @@ class TeleopServer:
     def start(self) -> None:
         self._thread.start()
 
-    def request(self, action: Action | Jog) -> None:
-        """Queue an action or a jog for the simulation thread, as a button or key does."""
+    def request(self, action: Action | Jog | JogChange) -> None:
+        """Queue an action, a jog or a step or speed change for the simulation thread, as a
+        button or key does."""
         self._actions.put(action)
 
     def request_delete(self, name: str) -> None:
@@ -296,10 +298,15 @@ class TeleopServer:
                 self._message = f"⚠️ {wrapping_html(str(error))}"
             self._update_status()  # every action shows at once, not at the next status tick
 
-    def _apply(self, action: Action | Jog) -> None:
+    def _apply(self, action: Action | Jog | JogChange) -> None:
         session, gui = self.session, self.gui
         if isinstance(action, Jog):
             self._jog(action)
+            return
+        if isinstance(action, JogChange):
+            refusal = gui.teach.change(action)
+            self._jog_notice = "" if refusal is None else f"Key refused ({action.label}): {refusal}"
+            self._update_teach_panel()
             return
         if action in SCORE_OF_ACTION:
             gui.score.value = SCORE_OF_ACTION[action]

@@ -1,8 +1,9 @@
 """The page's teaching controls: the handles' legend, the view lock, the tilt, the jog keys.
 
 Each jog key is a viser command with a hotkey, like the episode shortcuts: pressing it puts
-its `Jog` on the server's queue. The legend and the key list are plain functions of the
-handle colours and the `Jog` table, so the page always says what the handles and keys do.
+its `Jog` (or, for the step and speed keys, its `JogChange`) on the server's queue. The
+legend and the key list are plain functions of the handle colours and the `Jog` and
+`JogChange` tables, so the page always says what the handles and keys do.
 """
 
 from __future__ import annotations
@@ -22,6 +23,7 @@ from collector.teleop.jog import (
     JOG_STEPS,
     Jog,
     JogAxis,
+    JogChange,
     JogSpeed,
     JogStep,
 )
@@ -38,6 +40,10 @@ _JOG_PAIRS = (
     (Jog.TIP_DOWN, Jog.TIP_UP),
     (Jog.TURN_LEFT, Jog.TURN_RIGHT),
     (Jog.ROLL_POSITIVE, Jog.ROLL_NEGATIVE),
+)
+_CHANGE_PAIRS = (
+    (JogChange.LARGER_STEP, JogChange.SMALLER_STEP),
+    (JogChange.FASTER, JogChange.SLOWER),
 )
 _NEEDS = {JogAxis.HEADING: TURN_LABEL, JogAxis.ROLL: ROLL_LABEL}
 
@@ -79,6 +85,18 @@ class TeachPanel:
         if self.tilt_deg.value != tilt_deg:
             self.tilt_deg.value = tilt_deg
 
+    def change(self, change: JogChange) -> str | None:
+        """Move the jog step or speed one notch (the dropdown shows it); None, or why it
+        stays (already the largest or smallest)."""
+        dropdown = self.jog_step if change.setting == "step" else self.jog_speed
+        labels = [choice.label for choice in change.choices]
+        index = labels.index(dropdown.value) + change.sign
+        if not 0 <= index < len(labels):
+            end = "largest" if change.sign > 0 else "smallest"
+            return f"Jog {change.setting} stays at {dropdown.value}, the {end}"
+        dropdown.value = labels[index]
+        return None
+
     def jog_refusal(self, jog: Jog) -> str | None:
         """Why `jog` is off (its axis not enabled on the page), or None."""
         if jog.axis is JogAxis.HEADING and not self.allow_turn.value:
@@ -89,9 +107,10 @@ class TeachPanel:
 
 
 def add_teach_panel(
-    gui: viser.GuiApi, limits: WorkspaceLimits, on_jog: Callable[[Jog], None]
+    gui: viser.GuiApi, limits: WorkspaceLimits, on_jog: Callable[[Jog | JogChange], None]
 ) -> TeachPanel:
-    """Add the teaching controls to the page; every jog key calls `on_jog`."""
+    """Add the teaching controls to the page; every jog key (and step or speed key) calls
+    `on_jog`."""
     with gui.add_folder("Teach: handles and keys"):
         notice = gui.add_markdown("")
         gui.add_markdown(legend_markdown())
@@ -120,7 +139,7 @@ def add_teach_panel(
         allow_turn = gui.add_checkbox(TURN_LABEL, False)
         unlock_roll = gui.add_checkbox(ROLL_LABEL, False)
         gui.add_markdown(jog_keys_markdown())
-    for jog in Jog:
+    for jog in (*Jog, *JogChange):
         command = gui.add_command(f"jog {jog.label}", hotkey=jog.hotkey)
         command.on_trigger(lambda _event, jog=jog: on_jog(jog))
     return TeachPanel(notice, lock_view, tilt_deg, jog_step, jog_speed, allow_turn, unlock_roll)
@@ -152,16 +171,19 @@ def legend_markdown() -> str:
 
 
 def jog_keys_markdown() -> str:
-    """The jog keys, two to a row: each press queues one jog step."""
+    """The jog keys, two to a row: each press queues one jog step; then the keys that move
+    the step and speed dropdowns one notch."""
     rows = []
     for first, second in _JOG_PAIRS:
         needs = f" (with “{_NEEDS[first.axis]}”)" if first.axis in _NEEDS else ""
         rows.append(f"| {first.hotkey} / {second.hotkey} | {first.label} / {second.label}{needs} |")
+    for larger, smaller in _CHANGE_PAIRS:
+        rows.append(f"| {larger.hotkey} / {smaller.hotkey} | {larger.label} / {smaller.label} |")
     return "\n".join(
         [
-            "Each press queues one step; the arm goes through them at the jog speed.",
+            "Each jog press queues one step; the arm goes through them at the jog speed.",
             "",
-            "| Jog key | One step |",
+            "| Key | One press |",
             "|---|---|",
             *rows,
         ]

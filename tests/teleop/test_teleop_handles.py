@@ -26,7 +26,7 @@ from collector.teleop.handles import (
     TeachHandles,
     ring_base_rotation,
 )
-from collector.teleop.jog import DEFAULT_JOG_STEP, Jog, JogAxis, jogged_pose
+from collector.teleop.jog import DEFAULT_JOG_STEP, Jog, JogAxis, JogChange, jogged_pose
 from collector.teleop.limits import BowlKeepOut, WorkspaceLimits
 from collector.teleop.teach_panel import jog_keys_markdown, legend_markdown
 
@@ -77,8 +77,9 @@ def test_the_legend_names_each_arrow_colour_and_where_it_moves_the_cup() -> None
     assert f'color:{blue}">■ blue</span> arrow | up (+z)' in legend
     assert f'color:{red}">■ red</span> arc | tilt' in legend
     keys = jog_keys_markdown()
-    for jog in Jog:
-        assert jog.hotkey in keys and jog.label in keys
+    for jog in (*Jog, *JogChange):
+        assert f"| {jog.hotkey} /" in keys or f"/ {jog.hotkey} |" in keys
+        assert jog.label in keys
 
 
 @pytest.mark.parametrize(

@@ -15,7 +15,16 @@ from collector.sim.scene import build_scene
 from collector.sim.scene_config import SceneConfig
 from collector.sim.station import SimStation
 from collector.teleop.controller import TeleopController
-from collector.teleop.jog import DEFAULT_JOG_SPEED, JOG_STEPS, MAX_JOG_LEAD_S, Jog, jogged_pose
+from collector.teleop.jog import (
+    DEFAULT_JOG_SPEED,
+    DEFAULT_JOG_STEP,
+    JOG_SPEEDS,
+    JOG_STEPS,
+    MAX_JOG_LEAD_S,
+    Jog,
+    JogChange,
+    jogged_pose,
+)
 from collector.teleop.server import TeleopServer, TeleopServerConfig
 from collector.teleop.session import SessionConfig
 from tests.teleop_browser_helpers import wait_for
@@ -116,5 +125,38 @@ def test_presses_past_the_lead_are_refused_on_the_page(tmp_path: Path) -> None:
         wait_for(lambda: "behind the keys" in notice.content, "the refusal on the page")
         assert controller.queued_s <= MAX_JOG_LEAD_S + step_s
         wait_for(lambda: controller.queued_steps == 0, "the arm to go through the queue")
+    finally:
+        server.close()
+
+
+def test_the_step_and_speed_keys_move_the_dropdowns_one_notch_and_the_next_press_uses_them(
+    tmp_path: Path,
+) -> None:
+    config = TeleopServerConfig(session=SessionConfig(folder=tmp_path), scene=SCENE, port=0)
+    server = TeleopServer(config)
+    server.start()
+    try:
+        teach, controller = server.gui.teach, server.session.controller
+        faster = JOG_SPEEDS[JOG_SPEEDS.index(DEFAULT_JOG_SPEED) + 1]
+        server.request(JogChange.FASTER)
+        wait_for(lambda: teach.jog_speed.value == faster.label, "the faster jog speed")
+        larger = JOG_STEPS[JOG_STEPS.index(DEFAULT_JOG_STEP) + 1]
+        server.request(JogChange.LARGER_STEP)
+        wait_for(lambda: teach.step == larger, "the larger jog step")
+        for _ in range(3):
+            server.request(Jog.RIGHT)
+        wait_for(lambda: controller.queued_steps == 2, "two steps queued after the first")
+        # Two whole steps and what is left of the first, at the new step and speed (at the
+        # default speed it would be twice as long).
+        step_s = faster.duration_s(Jog.RIGHT, larger)
+        assert step_s < controller.queued_s <= 3 * step_s + 1e-9
+        for _ in JOG_SPEEDS:  # past the fastest: refused on the page, the speed kept
+            server.request(JogChange.FASTER)
+        wait_for(lambda: "Key refused (faster jog speed)" in teach.notice.content, "the refusal")
+        assert teach.speed == JOG_SPEEDS[-1]
+        for _ in JOG_STEPS:
+            server.request(JogChange.SMALLER_STEP)
+        wait_for(lambda: "the smallest" in teach.notice.content, "the refusal at the end")
+        assert teach.step == JOG_STEPS[0]
     finally:
         server.close()
