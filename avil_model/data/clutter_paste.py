@@ -2,12 +2,14 @@
 
 Every demonstration shows the bowl alone on the table, so f1 learns "the one object on the
 table" rather than "the bowl": with kitchen props beside the bowl its map lights them too
-(the bottle, the jar, the knife's white blade) and the centroid, the mean of the map's
-plateau, leaves the bowl. So in half the images a few shapes of random colour, size,
-elongation and angle (ellipses and rectangles, shaded along their length, half of them in
-two colours split across the length like a knife's handle and blade or a jar's lid, with a
-one-pixel soft edge like a downscaled render) are pasted where they do not touch the bowl's box, and
-the mask stays as it was: the shapes are negatives f1 must leave dark.
+(most of all a white bottle and a knife's blade, whose grey-white shading is the glass
+bowl's) and the centroid, the mean of the map's plateau, leaves the bowl. So in some images
+a few shapes of random size, elongation and angle (ellipses and rectangles, half of them in
+two colours split across the length like a knife's handle and blade or a jar's lid) are
+pasted where they do not touch the bowl's box, and the mask stays as it was: negatives f1
+must leave dark. Their colours run from grey and white to saturated ones, and they are
+shaded like a lit cylinder (darker to the sides, a highlight along the length) or along
+their length, with a one-pixel soft edge like a downscaled render.
 """
 
 from __future__ import annotations
@@ -23,8 +25,8 @@ from avil_model.network.avil_network import pixel_centres_xy
 class ClutterPaste:
     """Per-image random shapes pasted outside the mask's bounding box."""
 
-    probability: float = 0.5  # share of images that get clutter
-    slots: int = 5  # shapes tried per image
+    probability: float = 0.7  # share of images that get clutter
+    slots: int = 6  # shapes tried per image
     slot_probability: float = 0.6  # each slot's chance of a shape
     # Half the shape's long axis over the image width: from a knife's handle's width to
     # past a bottle's height at the camera's distance.
@@ -48,11 +50,14 @@ class ClutterPaste:
         half_short_px = half_long_px * torch.empty(shape).uniform_(*self.aspect_range)
         angle_rad = torch.rand(shape) * torch.pi
         rectangle = torch.rand(shape) < 0.5
-        colour = torch.rand(batch, self.slots, 3)
-        second_colour = torch.rand(batch, self.slots, 3)
+        colour = random_colours(shape)
+        second_colour = random_colours(shape)
         # Where along the length the second colour starts; past the end: one colour.
         split = torch.where(torch.rand(shape) < 0.5, torch.empty(shape).uniform_(-0.6, 0.6), 2.0)
-        shade_range = torch.empty(shape).uniform_(0.0, 0.6)
+        cylinder = torch.rand(shape) < 0.5  # shaded across (a lit cylinder), else along
+        shade_depth = torch.empty(shape).uniform_(0.0, 0.6)
+        highlight = torch.empty(shape).uniform_(0.0, 0.5) * cylinder
+        highlight_at = torch.empty(shape).uniform_(-0.6, 0.6)
 
         # A rectangle's corners reach hypot(long, short) from its centre; the soft edge
         # half a pixel more.
@@ -71,18 +76,34 @@ class ClutterPaste:
         ).clamp(0, 1)
         cover = torch.where(rectangle[..., None, None], rectangle_cover, ellipse_cover)
         cover = cover * present[..., None, None]  # (batch, slots, H, W)
-        shade = 1.0 - shade_range[..., None, None] * (along.clamp(-1, 1) + 1) / 2
+        depth, at = shade_depth[..., None, None], highlight_at[..., None, None]
+        across_in = across.clamp(-1, 1)
+        shade = torch.where(
+            cylinder[..., None, None],
+            1.0
+            - depth * across_in**2
+            + highlight[..., None, None] * (-(((across_in - at) / 0.25) ** 2)).exp(),
+            1.0 - depth * (along.clamp(-1, 1) + 1) / 2,
+        )
 
         pasted = images.clone()
         for slot in range(self.slots):
             weight = cover[:, slot, None].to(device)
             second = along[:, slot, None] > split[:, slot, None, None, None]
             base = torch.where(
-                second, second_colour[:, slot, :, None, None], colour[:, slot, :, None, None]
+                second, second_colour[:, slot, ..., None, None], colour[:, slot, ..., None, None]
             )
             paint = (base * shade[:, slot, None]).to(device)
             pasted = pasted * (1.0 - weight) + paint * weight
         return pasted.clamp_(0.0, 1.0)
+
+
+def random_colours(shape: tuple[int, ...]) -> torch.Tensor:
+    """(*shape, 3) RGB colours in [0, 1]: a random grey blended towards a random colour by a
+    uniform saturation, so greys and whites come as often as bright colours."""
+    grey = torch.rand(*shape, 1)
+    saturation = torch.rand(*shape, 1)
+    return grey + saturation * (torch.rand(*shape, 3) - grey)
 
 
 def clear_of_box(

@@ -9,7 +9,7 @@ import itertools
 import torch
 
 from avil_model.data.bowl_paint import BowlPaint, elliptic_radius
-from avil_model.data.clutter_paste import ClutterPaste, clear_of_box
+from avil_model.data.clutter_paste import ClutterPaste, clear_of_box, random_colours
 from avil_model.data.colour_jitter import ColourJitter
 from avil_model.data.zoom_jitter import ZoomJitter, mask_centre
 
@@ -160,6 +160,15 @@ def test_clutter_is_solid_shapes_of_their_own_colour_not_noise() -> None:
         assert 2 <= extent_px <= 2 * 0.09 * 96 + 2  # one shape, no longer than its range
 
 
+def test_clutter_colours_reach_from_greys_to_saturated_ones() -> None:
+    torch.manual_seed(0)
+    colours = random_colours((4000,))
+    spread = colours.amax(dim=1) - colours.amin(dim=1)  # 0 for a grey
+    assert colours.min() >= 0 and colours.max() <= 1
+    assert (spread < 0.1).float().mean() > 0.15  # greys and whites, as a bottle or a blade
+    assert (spread > 0.5).float().mean() > 0.1  # and strong colours, as an apple
+
+
 def test_clear_of_box_measures_from_the_box_s_edge() -> None:
     masks = torch.zeros(1, 1, 10, 10)
     masks[:, :, 2:4, 2:4] = 1.0  # box x 2..4, y 2..4 in pixel-border units
@@ -174,9 +183,10 @@ def test_clutter_leaves_images_it_does_not_draw_and_repeats_on_resume() -> None:
     masks = torch.zeros(64, 1, 24, 32)
     masks[:, :, 10:14, 12:18] = 1.0
     assert torch.equal(ClutterPaste(probability=0.0)(images, masks), images)
+    clutter = ClutterPaste(probability=0.5)
     torch.manual_seed(5)
-    first = ClutterPaste()(images, masks)
+    first = clutter(images, masks)
     changed = (first != images).flatten(1).any(dim=1).float().mean()
     assert 0.3 < float(changed) < 0.6  # about half the images, less those whose shapes missed
     torch.manual_seed(5)
-    assert torch.equal(ClutterPaste()(images, masks), first)
+    assert torch.equal(clutter(images, masks), first)
