@@ -63,38 +63,47 @@ class ClutterPaste:
         # half a pixel more.
         reach_px = torch.hypot(half_long_px, half_short_px) + 0.5 + self.margin_px
         present &= clear_of_box(masks.cpu(), centre_x_px, centre_y_px, reach_px)
+        # Only the shapes drawn are rendered, as (N, H, W) maps, then pasted slot by slot.
+        image_index, slot_index = present.nonzero(as_tuple=True)
+
+        def drawn(values: torch.Tensor) -> torch.Tensor:
+            return values[image_index, slot_index][:, None, None]
+
         xs, ys = pixel_centres_xy(height_px, width_px, torch.device("cpu"))
-        dx = xs[None, None, None, :] * width_px - centre_x_px[..., None, None]
-        dy = ys[None, None, :, None] * height_px - centre_y_px[..., None, None]
-        cos, sin = angle_rad.cos()[..., None, None], angle_rad.sin()[..., None, None]
-        along = (dx * cos + dy * sin) / half_long_px[..., None, None]  # -1..1 inside
-        across = (-dx * sin + dy * cos) / half_short_px[..., None, None]
-        long_px, short_px = half_long_px[..., None, None], half_short_px[..., None, None]
+        dx = xs[None, None, :] * width_px - drawn(centre_x_px)
+        dy = ys[None, :, None] * height_px - drawn(centre_y_px)
+        angle = drawn(angle_rad)
+        cos, sin = angle.cos(), angle.sin()
+        long_px, short_px = drawn(half_long_px), drawn(half_short_px)
+        along = (dx * cos + dy * sin) / long_px  # -1..1 inside
+        across = (-dx * sin + dy * cos) / short_px
         ellipse_cover = ((1 - (along**2 + across**2).sqrt()) * short_px + 0.5).clamp(0, 1)
         rectangle_cover = ((1 - along.abs()) * long_px + 0.5).clamp(0, 1) * (
             (1 - across.abs()) * short_px + 0.5
         ).clamp(0, 1)
-        cover = torch.where(rectangle[..., None, None], rectangle_cover, ellipse_cover)
-        cover = cover * present[..., None, None]  # (batch, slots, H, W)
-        depth, at = shade_depth[..., None, None], highlight_at[..., None, None]
+        cover = torch.where(drawn(rectangle), rectangle_cover, ellipse_cover)
+        depth, at = drawn(shade_depth), drawn(highlight_at)
         across_in = across.clamp(-1, 1)
         shade = torch.where(
-            cylinder[..., None, None],
+            drawn(cylinder),
             1.0
             - depth * across_in**2
-            + highlight[..., None, None] * (-(((across_in - at) / 0.25) ** 2)).exp(),
+            + drawn(highlight) * (-(((across_in - at) / 0.25) ** 2)).exp(),
             1.0 - depth * (along.clamp(-1, 1) + 1) / 2,
         )
+        second = (along > drawn(split))[:, None]
+        first_rgb = colour[image_index, slot_index][..., None, None]
+        second_rgb = second_colour[image_index, slot_index][..., None, None]
+        paint = torch.where(second, second_rgb, first_rgb) * shade[:, None]  # (N, 3, H, W)
 
         pasted = images.clone()
         for slot in range(self.slots):
-            weight = cover[:, slot, None].to(device)
-            second = along[:, slot, None] > split[:, slot, None, None, None]
-            base = torch.where(
-                second, second_colour[:, slot, ..., None, None], colour[:, slot, ..., None, None]
+            this = slot_index == slot
+            images_with = image_index[this].to(device)
+            weight = cover[this][:, None].to(device)
+            pasted[images_with] = (
+                pasted[images_with] * (1.0 - weight) + paint[this].to(device) * weight
             )
-            paint = (base * shade[:, slot, None]).to(device)
-            pasted = pasted * (1.0 - weight) + paint * weight
         return pasted.clamp_(0.0, 1.0)
 
 
