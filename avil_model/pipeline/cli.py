@@ -74,6 +74,12 @@ def parse_config(argv: Sequence[str] | None = None) -> PipelineConfig:
         help="evaluation worker processes (default: %(default)s)",
     )
     parser.add_argument(
+        "--clutter",
+        action="store_true",
+        help="train f1 with random shapes pasted beside the bowl, for tables with props "
+        "(avil-train --clutter) (default: off)",
+    )
+    parser.add_argument(
         "--device",
         default=train_defaults.device,
         help="torch device for training (default: %(default)s)",
@@ -140,6 +146,7 @@ def parse_config(argv: Sequence[str] | None = None) -> PipelineConfig:
             stage2_epochs=args.epochs,
             device=args.device,
             threads=args.threads,
+            clutter=args.clutter,
         ),
         grid=GridSpec(
             bowls=tuple(args.bowl),

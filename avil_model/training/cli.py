@@ -105,8 +105,14 @@ def parse_config(argv: Sequence[str] | None = None) -> TrainConfig:
     parser.add_argument(
         "--no-augment",
         action="store_true",
-        help="train f1 on the frames as recorded (default: random zoom, clutter, bowl paint "
-        "and colours)",
+        help="train f1 on the frames as recorded (default: random zoom, bowl paint and colours)",
+    )
+    parser.add_argument(
+        "--clutter",
+        action="store_true",
+        help="also paste random shapes beside the bowl in f1's training images, so that it "
+        "leaves props on the table dark (for a cluttered table; it costs some success on "
+        "bowls unlike the demos')",
     )
     parser.add_argument(
         "--validation-fraction",
@@ -159,6 +165,7 @@ def parse_config(argv: Sequence[str] | None = None) -> TrainConfig:
             validation_fraction=args.validation_fraction,
             verified_only=args.verified_only,
             augment=not args.no_augment,
+            clutter=args.clutter,
             seed=args.seed,
             device=args.device,
             bf16=args.bf16,

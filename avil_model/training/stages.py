@@ -68,8 +68,8 @@ def attention_stage(
     device: torch.device,
 ) -> Stage:
     """Stage 1: `trained` (f1, or f1 under DDP) with BCE of its logits against the masks,
-    on samples zoomed, cluttered, their bowl painted and colour-jittered unless
-    `config.augment` is off."""
+    on samples zoomed (and cluttered with `config.clutter`), their bowl painted and
+    colour-jittered unless `config.augment` is off."""
     zoom, clutter, paint, recolour = ZoomJitter(), ClutterPaste(), BowlPaint(), ColourJitter()
 
     def batch_loss(indices: torch.Tensor) -> torch.Tensor:
@@ -77,7 +77,9 @@ def attention_stage(
         masks = train.masks[indices].to(device).float()
         if config.augment:
             images, masks = zoom(images, masks)
-            images = recolour(paint(clutter(images, masks), masks))
+            if config.clutter:
+                images = clutter(images, masks)
+            images = recolour(paint(images, masks))
         with autocast(device, config.bf16):
             logits = trained(images)
         return F.binary_cross_entropy_with_logits(logits.float(), masks)
