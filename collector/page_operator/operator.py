@@ -201,12 +201,13 @@ class PageOperator:
     def _play(self, sequence: KeySequence) -> None:
         """Set the sequence's step and speed and press its key, each press once the queued
         steps are down to `lead_s` of motion (in simulated time). The real-time factor is
-        read where the arm stands (before the first leg): every read of the page is a
-        second or more in which the queue would run down."""
-        idle = time.perf_counter() >= self._arm_done_s
+        read again only where the step or speed changes: every read of the page is a
+        second or more in which the queue runs down, and a factor read once at the start
+        (while the page redraws the reset scene) runs the operator's clock behind the arm,
+        which then stops between presses late in the demo."""
         changed = [self._set_jog("step", sequence.step.label)]
         changed.append(self._set_jog("speed", sequence.speed.label))
-        if idle and any(changed):
+        if any(changed):
             self._factor = self._real_time_factor()
         key = sequence.jog.hotkey.lower()
         step_wall_s = sequence.speed.duration_s(sequence.jog, sequence.step) / self._factor
