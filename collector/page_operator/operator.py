@@ -6,8 +6,9 @@ sequences (`collector.page_operator.plan`), setting each sequence's jog step and
 the page's step and speed keys, presses R again, accepts the review's default trim and saves with K.
 The page queues the presses and goes through them at the jog speed; the operator presses
 as a person tapping a key does, keeping a little motion queued ahead of the arm
-(`OperatorConfig.lead_s`), so the arm never stops between steps or legs: a step or speed
-key costs what a jog key costs, where working a dropdown takes seconds of a headless page.
+(`OperatorConfig.lead_s`), so the arm does not stop between the steps of a leg. It sets
+the step and speed with keys, which cost what a jog key costs, where working a dropdown
+takes seconds of a headless page.
 It reads only the page: the status line's real-time factor (to know how long the queued
 steps take) and the automatic score. Where the cup starts and where the bowl is it
 computes from the scene it chose, as `collector.sim` builds it.
@@ -219,13 +220,10 @@ class PageOperator:
     def _set_jog(self, setting: str, label: str) -> bool:
         """Press the page's step or speed key until `setting` shows `label`; whether it
         pressed. The page goes through keys in order, so the next jog press takes them."""
-        more, less = {
-            "step": (JogChange.LARGER_STEP, JogChange.SMALLER_STEP),
-            "speed": (JogChange.FASTER, JogChange.SLOWER),
-        }[setting]
-        labels = [choice.label for choice in more.choices]
+        changes = [change for change in JogChange if change.setting == setting]
+        labels = [choice.label for choice in changes[0].choices]
         notches = labels.index(label) - labels.index(self._jog_controls[setting])
-        key = (more if notches > 0 else less).hotkey.lower()
+        key = next(c for c in changes if (c.sign > 0) == (notches > 0)).hotkey.lower()
         for _ in range(abs(notches)):
             self.page.keyboard.press(key)
         self._jog_controls[setting] = label

@@ -8,8 +8,8 @@ the keys move along the table axes, so the approach takes one sequence per axis.
 takes the coarse step; the legs through the air (over the bowl, tilting in, down to above
 the rim) take the fast jog speed, the rest (into the food, the drag, the tip-up, the lift)
 the default one. The page goes through the presses without stopping between them, and the
-operator changes the speed once, with the page's speed key, while the last air steps are
-still queued, so the arm does not stop above the rim.
+operator changes the speed once, above the rim, with the page's speed key (and a read of
+the real-time factor, in which the queued air steps may run out).
 """
 
 from __future__ import annotations
