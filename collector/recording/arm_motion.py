@@ -53,3 +53,15 @@ def still_share(joints_rad: np.ndarray) -> float:
         return 0.0
     steps = np.abs(np.diff(joints, axis=0)).max(axis=1)
     return float(np.mean(steps <= ARM_STILL_TOLERANCE_RAD))
+
+
+def pause_frames(joints_rad: np.ndarray) -> int:
+    """How many consecutive frame pairs of (frames, joints) between the still start and the
+    idle tail have no joint moving by more than the tolerance: the arm stopping inside the
+    demonstration, which a policy trained on it learns to do too. 0 when it never moves."""
+    joints = np.asarray(joints_rad, dtype=float)
+    first = first_motion_frame(joints)
+    if first is None:
+        return 0
+    steps = np.abs(np.diff(joints[first - 1 : idle_tail_start(joints)], axis=0)).max(axis=1)
+    return int(np.sum(steps <= ARM_STILL_TOLERANCE_RAD))

@@ -10,6 +10,7 @@ from collector.recording.arm_motion import (
     first_motion_frame,
     idle_tail_start,
     moved,
+    pause_frames,
     still_share,
 )
 
@@ -53,3 +54,13 @@ def test_the_still_share_counts_frame_steps_where_no_joint_moves() -> None:
     stop_and_go = np.repeat(np.arange(5) * 0.1, 4)[:, None] * np.ones(6)  # 4 frames a step
     assert still_share(stop_and_go) == pytest.approx(15 / 19)
     assert still_share(np.zeros((1, 6))) == 0.0
+
+
+def test_pauses_are_the_still_steps_between_the_first_motion_and_the_idle_tail() -> None:
+    assert pause_frames(scoop_joints()) == 0  # still start and idle tail do not count
+    joints = scoop_joints()
+    paused = np.vstack([joints[:20], np.repeat(joints[20:21], 6, axis=0), joints[21:]])
+    assert pause_frames(paused) == 5  # the arm held for 5 frame steps halfway through
+    stop_and_go = np.repeat(np.arange(5) * 0.1, 4)[:, None] * np.ones(6)  # 4 frames a step
+    assert pause_frames(stop_and_go) == 9  # 3 held steps at each of the middle 3 stops
+    assert pause_frames(np.zeros((5, 6))) == 0
