@@ -95,8 +95,8 @@ class TrainConfig:
     verified_only: bool = False  # train stage 1 on verified labels only
     augment: bool = True  # stage 1: images zoomed about the bowl, bowl painted, recoloured
     # With `augment`, stage 1 also pastes random shapes beside the bowl (`ClutterPaste`):
-    # f1 leaves props on the table dark, at some cost on bowls unlike the demos'.
-    clutter: bool = False
+    # f1 leaves props on the table dark (decision 012).
+    clutter: bool = True
     seed: int = 0
     device: str = "auto"  # "auto" (cuda if present), "cpu", "cuda", "cuda:1"
     bf16: bool = False  # bfloat16 autocast for f1 (CPU with AVX-512 bf16, or GPU)

@@ -9,7 +9,10 @@ two colours split across the length like a knife's handle and blade or a jar's l
 pasted where they do not touch the bowl's box, and the mask stays as it was: negatives f1
 must leave dark. Their colours run from grey and white to saturated ones, and they are
 shaded like a lit cylinder (darker to the sides, a highlight along the length) or along
-their length, with a one-pixel soft edge like a downscaled render.
+their length, with a one-pixel soft edge like a downscaled render. Ellipses that lie level
+and are shaped like a bowl seen from the camera are left out (`bowl_like`): they are what
+the bowl paint (`BowlPaint`) makes of a bowl painted whole, and as negatives they would
+teach f1 to leave painted bowls dark.
 """
 
 from __future__ import annotations
@@ -63,6 +66,7 @@ class ClutterPaste:
         # half a pixel more.
         reach_px = torch.hypot(half_long_px, half_short_px) + 0.5 + self.margin_px
         present &= clear_of_box(masks.cpu(), centre_x_px, centre_y_px, reach_px)
+        present &= ~bowl_like(rectangle, half_short_px / half_long_px, angle_rad)
         # Only the shapes drawn are rendered, as (N, H, W) maps, then pasted slot by slot.
         image_index, slot_index = present.nonzero(as_tuple=True)
 
@@ -105,6 +109,21 @@ class ClutterPaste:
                 pasted[images_with] * (1.0 - weight) + paint[this].to(device) * weight
             )
         return pasted.clamp_(0.0, 1.0)
+
+
+BOWL_ASPECT_RANGE = (0.4, 0.85)  # short over long axis of a bowl's outline in the camera
+BOWL_LEVEL_SIN = 0.6  # a bowl's long axis lies within asin(0.6) = 37° of the horizontal
+
+
+def bowl_like(
+    rectangle: torch.Tensor, aspect: torch.Tensor, angle_rad: torch.Tensor
+) -> torch.Tensor:
+    """Which shapes are ellipses shaped and turned like a bowl seen from the camera: not
+    rectangles, short over long axis within `BOWL_ASPECT_RANGE`, the long axis within
+    `BOWL_LEVEL_SIN` of level (angle from the image's x axis)."""
+    low, high = BOWL_ASPECT_RANGE
+    level = angle_rad.sin().abs() < BOWL_LEVEL_SIN
+    return ~rectangle & level & (aspect > low) & (aspect < high)
 
 
 def random_colours(shape: tuple[int, ...]) -> torch.Tensor:

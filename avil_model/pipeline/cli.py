@@ -74,10 +74,11 @@ def parse_config(argv: Sequence[str] | None = None) -> PipelineConfig:
         help="evaluation worker processes (default: %(default)s)",
     )
     parser.add_argument(
-        "--clutter",
-        action="store_true",
-        help="train f1 with random shapes pasted beside the bowl, for tables with props "
-        "(avil-train --clutter) (default: off)",
+        "--no-clutter",
+        dest="clutter",
+        action="store_false",
+        help="train f1 without the random shapes pasted beside the bowl "
+        "(avil-train --no-clutter) (default: with them)",
     )
     parser.add_argument(
         "--device",

@@ -108,11 +108,11 @@ def parse_config(argv: Sequence[str] | None = None) -> TrainConfig:
         help="train f1 on the frames as recorded (default: random zoom, bowl paint and colours)",
     )
     parser.add_argument(
-        "--clutter",
-        action="store_true",
-        help="also paste random shapes beside the bowl in f1's training images, so that it "
-        "leaves props on the table dark (for a cluttered table; it costs some success on "
-        "bowls unlike the demos')",
+        "--no-clutter",
+        dest="clutter",
+        action="store_false",
+        help="train f1 without the random shapes pasted beside the bowl (default: with them, "
+        "so that f1 leaves props on the table dark; without, it lights them like the bowl)",
     )
     parser.add_argument(
         "--validation-fraction",

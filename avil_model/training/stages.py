@@ -68,8 +68,8 @@ def attention_stage(
     device: torch.device,
 ) -> Stage:
     """Stage 1: `trained` (f1, or f1 under DDP) with BCE of its logits against the masks,
-    on samples zoomed (and cluttered with `config.clutter`), their bowl painted and
-    colour-jittered unless `config.augment` is off."""
+    on samples zoomed, cluttered (unless `config.clutter` is off), their bowl painted and
+    colour-jittered, unless `config.augment` is off."""
     zoom, clutter, paint, recolour = ZoomJitter(), ClutterPaste(), BowlPaint(), ColourJitter()
 
     def batch_loss(indices: torch.Tensor) -> torch.Tensor:

@@ -9,7 +9,12 @@ import itertools
 import torch
 
 from avil_model.data.bowl_paint import BowlPaint, elliptic_radius
-from avil_model.data.clutter_paste import ClutterPaste, clear_of_box, random_colours
+from avil_model.data.clutter_paste import (
+    ClutterPaste,
+    bowl_like,
+    clear_of_box,
+    random_colours,
+)
 from avil_model.data.colour_jitter import ColourJitter
 from avil_model.data.zoom_jitter import ZoomJitter, mask_centre
 
@@ -152,12 +157,29 @@ def test_clutter_is_solid_shapes_of_their_own_colour_not_noise() -> None:
     torch.manual_seed(3)
     clutter = ClutterPaste(probability=1.0, slot_probability=1.0, slots=1)
     pasted = clutter(images, masks)
-    for image in pasted:
+    drawn = [image for image in pasted if image.amax() > 0]  # a bowl-like shape is not
+    assert len(drawn) >= 4
+    for image in drawn:
         covered = image.amax(dim=0) > 0
-        assert covered.any()
         rows, columns = covered.nonzero(as_tuple=True)
         extent_px = max(int(rows.max() - rows.min()), int(columns.max() - columns.min())) + 1
         assert 2 <= extent_px <= 2 * 0.09 * 96 + 2  # one shape, no longer than its range
+
+
+def test_clutter_leaves_out_level_ellipses_shaped_like_a_bowl() -> None:
+    rectangle = torch.tensor([False, True, False, False, False])
+    aspect = torch.tensor([0.6, 0.6, 0.2, 0.95, 0.6])  # a bowl, a slab, a knife, a disc, a bowl
+    angle_rad = torch.tensor([0.1, 0.1, 0.1, 0.1, 1.4])  # the last one stands upright
+    assert bowl_like(rectangle, aspect, angle_rad).tolist() == [True, False, False, False, False]
+    images = torch.zeros(4000, 3, 12, 16)
+    clutter = ClutterPaste(
+        probability=1.0, slot_probability=1.0, slots=1, half_length_range=(0.2, 0.2)
+    )
+    torch.manual_seed(4)
+    drawn = clutter(images, torch.zeros(4000, 1, 12, 16)).amax(dim=(1, 2, 3)) > 0
+    # With aspect uniform in 0.15-1 and angle in 0-pi, a bowl-like ellipse is about 0.5 x
+    # 0.53 x 0.41 = 11 % of the shapes.
+    assert 0.85 < drawn.float().mean() < 0.93
 
 
 def test_clutter_colours_reach_from_greys_to_saturated_ones() -> None:

@@ -99,11 +99,11 @@ def test_run_folder_holds_config_checkpoint_and_pictures(run: tuple[Path, Path])
         assert (output / png).read_bytes()[:8] == PNG_SIGNATURE
 
 
-def test_stage1_augmentation_is_on_unless_turned_off_and_clutter_only_when_asked() -> None:
+def test_stage1_augmentation_and_clutter_are_on_unless_turned_off() -> None:
     assert cli.parse_config(["recordings"]).augment
     assert not cli.parse_config(["recordings", "--no-augment"]).augment
-    assert not cli.parse_config(["recordings"]).clutter
-    assert cli.parse_config(["recordings", "--clutter"]).clutter
+    assert cli.parse_config(["recordings"]).clutter
+    assert not cli.parse_config(["recordings", "--no-clutter"]).clutter
 
 
 def test_policy_predicts_the_next_m_joint_vectors(run: tuple[Path, Path]) -> None:
