@@ -11,13 +11,16 @@ from avil_model.training import cli
 
 
 def test_a_share_of_histories_is_slowed_towards_its_present() -> None:
-    history = torch.randn(4000, 4, 6)
     torch.manual_seed(0)
+    history = torch.randn(4000, 4, 6)
     slowed = HistorySlowdown(0.5)(history)
 
     present = history[:, -1:]
     torch.testing.assert_close(slowed[:, -1], history[:, -1])
-    factor = (slowed - present)[:, 0, 0] / (history - present)[:, 0, 0]
+    # Each sample's contraction factor, fitted over all its joints and frames (one element
+    # alone can be near zero and make the ratio meaningless).
+    offset, slowed_offset = history - present, slowed - present
+    factor = (slowed_offset * offset).sum(dim=(1, 2)) / (offset**2).sum(dim=(1, 2))
     torch.testing.assert_close(
         slowed - present, (history - present) * factor[:, None, None], rtol=1e-4, atol=1e-5
     )
