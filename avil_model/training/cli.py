@@ -105,7 +105,8 @@ def parse_config(argv: Sequence[str] | None = None) -> TrainConfig:
     parser.add_argument(
         "--no-augment",
         action="store_true",
-        help="train f1 on the frames as recorded (default: random zoom, bowl paint and colours)",
+        help="train f1 on the frames as recorded (default: random zoom, clutter, bowl paint and "
+        "colours)",
     )
     parser.add_argument(
         "--no-clutter",
