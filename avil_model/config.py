@@ -94,8 +94,8 @@ class TrainConfig:
     validation_fraction: float = 0.2  # of the episodes, never of the frames
     verified_only: bool = False  # train stage 1 on verified labels only
     augment: bool = True  # stage 1: images zoomed about the bowl, bowl painted, recoloured
-    # With `augment` (and only then), stage 1 also pastes random shapes beside the bowl (`ClutterPaste`):
-    # f1 leaves props on the table dark (decision 012).
+    # With `augment` (and only then), stage 1 also pastes random shapes beside the bowl
+    # (`ClutterPaste`): f1 leaves props on the table dark (decision 012).
     clutter: bool = True
     seed: int = 0
     device: str = "auto"  # "auto" (cuda if present), "cpu", "cuda", "cuda:1"

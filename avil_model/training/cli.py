@@ -112,8 +112,9 @@ def parse_config(argv: Sequence[str] | None = None) -> TrainConfig:
         "--no-clutter",
         dest="clutter",
         action="store_false",
-        help="train f1 without the random shapes pasted beside the bowl (default: with them, "
-        "so that f1 leaves props on the table dark; without, it lights them like the bowl)",
+        help="train f1 without the random shapes pasted beside the bowl, which make it leave "
+        "props on the table dark; without them it lights them like the bowl (clutter on by "
+        "default: %(default)s)",
     )
     parser.add_argument(
         "--validation-fraction",
