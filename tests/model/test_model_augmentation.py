@@ -157,7 +157,7 @@ def test_clutter_is_solid_shapes_of_their_own_colour_not_noise() -> None:
     torch.manual_seed(3)
     clutter = ClutterPaste(probability=1.0, slot_probability=1.0, slots=1)
     pasted = clutter(images, masks)
-    drawn = [image for image in pasted if image.amax() > 0]  # a bowl-like shape is not
+    drawn = [image for image in pasted if image.amax() > 0]  # bowl-like shapes are left out
     assert len(drawn) >= 4
     for image in drawn:
         covered = image.amax(dim=0) > 0
