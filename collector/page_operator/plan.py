@@ -10,10 +10,17 @@ the rim) take the fast jog speed, the rest (into the food, the drag, the tip-up,
 the default one. The page goes through the presses without stopping between them, and the
 operator changes the speed once, above the rim, with the page's speed key (and a read of
 the real-time factor, in which the queued air steps may run out).
+
+Whole coarse steps miss the expert's points by up to half a step (1 cm). Along the drag
+line that matters at the far wall: the expert enters 3-7 mm inside it, so an approach
+rounded past its entry point puts the cup into the wall, where the scoop fails. The
+approach along the drag axis therefore rounds towards the bowl's centre (never past the
+entry point), and the drag counts its presses from where the cup enters.
 """
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -21,7 +28,15 @@ import numpy as np
 from collector.expert.scoop import ScoopParams, drag_direction, scoop_waypoints
 from collector.sim.cup_frame import cup_angles
 from collector.sim.scene import Scene
-from collector.teleop.jog import DEFAULT_JOG_SPEED, JOG_SPEEDS, JOG_STEPS, Jog, JogSpeed, JogStep
+from collector.teleop.jog import (
+    DEFAULT_JOG_SPEED,
+    JOG_SPEEDS,
+    JOG_STEPS,
+    Jog,
+    JogAxis,
+    JogSpeed,
+    JogStep,
+)
 
 
 @dataclass(frozen=True)
@@ -53,14 +68,26 @@ def along_heading(scene: Scene, heading_rad: float, params: ScoopParams) -> Scoo
 
 
 def _sequence(
-    delta: float, step: JogStep, speed: JogSpeed, plus: Jog, minus: Jog, what: str
+    delta: float,
+    step: JogStep,
+    speed: JogSpeed,
+    plus: Jog,
+    minus: Jog,
+    what: str,
+    rounding: Callable[[float], float] = round,
 ) -> list[KeySequence]:
-    """Presses of `plus` (or `minus`, for a negative `delta`) closest to `delta`: metres for
-    a table axis, radians for the tilt."""
-    presses = round(abs(delta) / (step.angle_rad if plus.axis.turns else step.length_m))
-    if presses == 0:
+    """Presses of `plus` (or `minus`, for a negative count) that go `delta`: metres for a
+    table axis, radians for the tilt; `rounding` turns the signed count of steps into a
+    whole one (nearest by default)."""
+    count = int(rounding(delta / (step.angle_rad if plus.axis.turns else step.length_m)))
+    if count == 0:
         return []
-    return [KeySequence(plus if delta > 0 else minus, step, speed, presses, what)]
+    return [KeySequence(plus if count > 0 else minus, step, speed, abs(count), what)]
+
+
+def _travel_m(sequences: list[KeySequence], axis: JogAxis) -> float:
+    """How far `sequences` move the cup along the table axis `axis`."""
+    return sum(s.jog.sign * s.presses * s.step.length_m for s in sequences if s.jog.axis is axis)
 
 
 def scoop_sequences(
@@ -82,15 +109,28 @@ def scoop_sequences(
     along = (Jog.RIGHT, Jog.LEFT) if drag_axis == 0 else (Jog.AWAY, Jog.TOWARDS)
     air, food = (jogs.step, jogs.air_speed), (jogs.step, jogs.food_speed)
     tilt, height = (Jog.TIP_DOWN, Jog.TIP_UP), (Jog.UP, Jog.DOWN)
+    # Along the drag axis the approach stops short of the entry point, never past it.
+    inwards = np.ceil if d[drag_axis] > 0 else np.floor
+    over = [
+        sequence
+        for axis, keys in ((0, (Jog.RIGHT, Jog.LEFT)), (1, (Jog.AWAY, Jog.TOWARDS)))
+        for sequence in _sequence(
+            approach.pos_m[axis] - start_pos_m[axis],
+            *air,
+            *keys,
+            "over",
+            inwards if axis == drag_axis else round,
+        )
+    ]
+    entry_m = start_pos_m[drag_axis] + _travel_m(over, (JogAxis.X, JogAxis.Y)[drag_axis])
     down = _sequence(approach.pos_m[2] - start_pos_m[2], *air, *height, "down")
-    above_z_m = start_pos_m[2] + sum(s.jog.sign * s.presses * s.step.length_m for s in down)
+    above_z_m = start_pos_m[2] + _travel_m(down, JogAxis.Z)
     return [
-        *_sequence(approach.pos_m[0] - start_pos_m[0], *air, Jog.RIGHT, Jog.LEFT, "over"),
-        *_sequence(approach.pos_m[1] - start_pos_m[1], *air, Jog.AWAY, Jog.TOWARDS, "over"),
+        *over,
         *_sequence(approach.pitch_rad - start.pitch_rad, *air, *tilt, "tilt in"),
         *down,
         *_sequence(low.pos_m[2] - above_z_m, *food, *height, "enter"),
-        *_sequence(drag_end.pos_m[drag_axis] - low.pos_m[drag_axis], *food, *along, "drag"),
+        *_sequence(drag_end.pos_m[drag_axis] - entry_m, *food, *along, "drag"),
         *_sequence(tipped.pitch_rad - approach.pitch_rad, *food, *tilt, "tip up"),
         *_sequence(lift.pos_m[2] - low.pos_m[2], *food, *height, "lift"),
     ]
