@@ -29,6 +29,7 @@ from avil_model.evaluation.grid import DISTRACTOR_TEST_BOWL, DISTRACTOR_TEST_POS
 from avil_model.evaluation.intervals import BootstrapConfig, hierarchical_interval, run_spread
 from avil_model.evaluation.runs import REPORT_FILE, RUN_FIELD, shared_trials
 from collector.recording import contract
+from collector.sim.conditions import BOWLS, FOODS, POSITIONS_M
 
 PAPER_RATIOS: dict[str, dict[str, str]] = {
     "bowl": {"TG": "2.5", "PS": "1.8", "PM": "2.1", "PL": "2.2"},
@@ -38,6 +39,11 @@ PAPER_RATIOS: dict[str, dict[str, str]] = {
 """AVIL / baseline success ratios as the seed paper's text states them (real UR5e)."""
 
 _GROUP_KEYS = contract.CONDITION_KEYS
+# Groups list the paper's conditions in the paper's order, then a condition file's in the
+# order the rows first show them (rows arrive as the workers finish their trials).
+_PAPER_ORDER: dict[str, tuple[str, ...]] = dict(
+    zip(_GROUP_KEYS, (tuple(BOWLS), tuple(FOODS), tuple(POSITIONS_M)), strict=True)
+)
 _SCENE_FIELDS = ("bowl", "food", "position", "distractors", "trial_index", "seed")
 """What makes two trials of one run the same scene, whatever their method."""
 _DISTRACTOR_SCENES = (("without", False), ("with", True))
@@ -153,7 +159,9 @@ def summarize(
     groups: dict[str, list[dict[str, Any]]] = {}
     for key in _GROUP_KEYS:
         entries = []
-        for name in dict.fromkeys(row[key] for row in clear):
+        order = _PAPER_ORDER[key]
+        names = dict.fromkeys(row[key] for row in clear)
+        for name in sorted(names, key=lambda n: order.index(n) if n in order else len(order)):
             entry = group_entry([row for row in clear if row[key] == name], methods, bootstrap)
             entries.append(
                 {

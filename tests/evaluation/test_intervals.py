@@ -122,3 +122,11 @@ def test_runs_with_different_grids_are_compared_on_the_trials_they_share() -> No
     assert summary["overall"]["means"]["baseline"]["mean"] == pytest.approx(0.85)
     assert summary["grid_note"].startswith("The runs' grids differ: 1 trials not in every run")
     assert "(a 1)" in summary["grid_note"] and "\n" not in summary["grid_note"]
+
+
+def test_groups_list_the_papers_conditions_in_its_order_whatever_order_the_rows_come_in() -> None:
+    scenes = [("PL", "P3"), ("lab-bowl", "P2"), ("TG", "P2"), ("PS", "P1"), ("TG", "lab-spot")]
+    rows = [row("a", "avil", 0, 1.0, bowl=bowl, position=position) for bowl, position in scenes]
+    groups = summarize(rows, {})["groups"]
+    assert [entry["name"] for entry in groups["bowl"]] == ["TG", "PS", "PL", "lab-bowl"]
+    assert [entry["name"] for entry in groups["position"]] == ["P1", "P2", "P3", "lab-spot"]
