@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import os
+import secrets
 import shutil
 import socket
 import subprocess
@@ -15,6 +16,9 @@ from pathlib import Path
 
 HEAD_START_TIMEOUT_S = 60.0
 HEAD_STOP_TIMEOUT_S = 30.0
+TOKEN_PATH_VARIABLE = "RAY_AUTH_TOKEN_PATH"
+# One token for every head of the test run: Ray keeps the token it first loads.
+_TOKEN = secrets.token_hex(32)
 
 
 def free_port() -> int:
@@ -28,10 +32,18 @@ def free_port() -> int:
 def ray_head(num_cpus: int = 2) -> Iterator[str]:
     """Start a head of `num_cpus` CPUs and yield its address (HOST:PORT). Its session files
     live in a folder of its own, so no other Ray of this machine is found or touched; on exit
-    the `ray start` process is terminated, and it stops every process it started."""
+    the `ray start` process is terminated, and it stops every process it started.
+
+    Ray starts with token authentication on: the head gets the run's token in its folder,
+    and this process points `RAY_AUTH_TOKEN_PATH` at it while the head runs, as a user
+    copies the head's token to the machine that drives the cluster."""
     port = free_port()
     temp_dir = Path(tempfile.mkdtemp(prefix="ray"))  # short: Ray's socket paths must fit
     log_path = temp_dir / "head.log"
+    token_path = temp_dir / "auth_token"
+    token_path.write_text(_TOKEN)
+    token_before = os.environ.get(TOKEN_PATH_VARIABLE)
+    os.environ[TOKEN_PATH_VARIABLE] = str(token_path)
     with open(log_path, "w") as log:
         head = subprocess.Popen(
             [
@@ -58,3 +70,7 @@ def ray_head(num_cpus: int = 2) -> Iterator[str]:
             head.kill()
             head.wait()
         shutil.rmtree(temp_dir, ignore_errors=True)
+        if token_before is None:
+            os.environ.pop(TOKEN_PATH_VARIABLE, None)
+        else:
+            os.environ[TOKEN_PATH_VARIABLE] = token_before
