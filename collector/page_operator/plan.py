@@ -67,6 +67,14 @@ def along_heading(scene: Scene, heading_rad: float, params: ScoopParams) -> Scoo
     return ScoopParams(**{**params.__dict__, "heading_offset_rad": offset_rad})
 
 
+# Per horizontal table axis (0: x, 1: y): its jog axis and the keys that move the cup along
+# it, plus and minus.
+_HORIZONTAL_JOGS: tuple[tuple[JogAxis, Jog, Jog], ...] = (
+    (JogAxis.X, Jog.RIGHT, Jog.LEFT),
+    (JogAxis.Y, Jog.AWAY, Jog.TOWARDS),
+)
+
+
 def _sequence(
     delta: float,
     step: JogStep,
@@ -106,14 +114,14 @@ def scoop_sequences(
     approach, low, drag_end, tipped, lift, _hold = scoop_waypoints(scene, params)
     d = drag_direction(scene, params)
     drag_axis = int(np.argmax(np.abs(d)))
-    along = (Jog.RIGHT, Jog.LEFT) if drag_axis == 0 else (Jog.AWAY, Jog.TOWARDS)
+    drag_jog_axis, *along = _HORIZONTAL_JOGS[drag_axis]
     air, food = (jogs.step, jogs.air_speed), (jogs.step, jogs.food_speed)
     tilt, height = (Jog.TIP_DOWN, Jog.TIP_UP), (Jog.UP, Jog.DOWN)
     # Along the drag axis the approach stops short of the entry point, never past it.
     inwards = np.ceil if d[drag_axis] > 0 else np.floor
     over = [
         sequence
-        for axis, keys in ((0, (Jog.RIGHT, Jog.LEFT)), (1, (Jog.AWAY, Jog.TOWARDS)))
+        for axis, (_jog_axis, *keys) in enumerate(_HORIZONTAL_JOGS)
         for sequence in _sequence(
             approach.pos_m[axis] - start_pos_m[axis],
             *air,
@@ -122,7 +130,7 @@ def scoop_sequences(
             inwards if axis == drag_axis else round,
         )
     ]
-    entry_m = start_pos_m[drag_axis] + _travel_m(over, (JogAxis.X, JogAxis.Y)[drag_axis])
+    entry_m = start_pos_m[drag_axis] + _travel_m(over, drag_jog_axis)
     down = _sequence(approach.pos_m[2] - start_pos_m[2], *air, *height, "down")
     above_z_m = start_pos_m[2] + _travel_m(down, JogAxis.Z)
     return [
