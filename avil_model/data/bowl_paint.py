@@ -8,6 +8,11 @@ the images the ellipse inscribed in the mask's box is blended towards a random c
 shaded by the image's own brightness so the texture stays, except for a random middle
 ellipse (none to 0.7 of its size) left as it was: a bowl of any colour and opacity, its
 food showing through the opening. The rest of the image and the mask are unchanged.
+
+The blend goes up to full paint: blended at most 0.9 over the light glass, a painted bowl
+keeps at least a tenth of the glass's light grey in every channel, so almost none is as
+saturated as a plastic bowl, and an f1 that never saw a saturated bowl lights only the rim
+of the cyan 18 cm one and leaves the food inside it dark.
 """
 
 from __future__ import annotations
@@ -24,7 +29,9 @@ class BowlPaint:
     """Per-image random paint over the ellipse inscribed in the mask's box."""
 
     probability: float = 0.5  # share of images painted
-    opacity_range: tuple[float, float] = (0.3, 0.9)  # blend weight of the paint
+    # Blend weight of the paint; up to 1 so that painted bowls come as saturated as the
+    # plastic ones (the 18 cm bowl's cyan has a channel near 0).
+    opacity_range: tuple[float, float] = (0.5, 1.0)
     # Radius of the unpainted middle (where an opaque bowl shows its food) over the
     # ellipse's; 0 paints it all.
     opening_range: tuple[float, float] = (0.0, 0.7)

@@ -120,6 +120,20 @@ def test_bowl_paint_keeps_the_opening_where_an_opaque_bowl_shows_its_food() -> N
     assert changed[ring].float().mean() > 0.95  # all but pixels whose paint equals them
 
 
+def test_bowl_paint_makes_bowls_as_saturated_as_the_cyan_plastic_one() -> None:
+    # The 18 cm bowl renders cyan with its red channel near 0.1 and green and blue over 0.6;
+    # painted over light glass, bowls of that saturation must come up, not only pastels.
+    images = torch.full((2000, 3, 8, 8), 0.8)
+    masks = torch.zeros(2000, 1, 8, 8)
+    masks[:, :, 1:7, 1:7] = 1.0
+    torch.manual_seed(0)
+
+    centre = BowlPaint(probability=1.0, opening_range=(0.0, 0.0))(images, masks)[:, :, 4, 4]
+
+    saturated = (centre.amin(dim=1) <= 0.15) & (centre.amax(dim=1) >= 0.6)
+    assert float(saturated.float().mean()) > 0.03
+
+
 def test_bowl_paint_leaves_images_it_does_not_draw_and_repeats_on_resume() -> None:
     images = torch.rand(64, 3, 24, 32)
     masks = torch.zeros(64, 1, 24, 32)
