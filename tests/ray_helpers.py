@@ -44,31 +44,33 @@ def ray_head(num_cpus: int = 2) -> Iterator[str]:
     token_path.write_text(_TOKEN)
     token_before = os.environ.get(TOKEN_PATH_VARIABLE)
     os.environ[TOKEN_PATH_VARIABLE] = str(token_path)
-    with open(log_path, "w") as log:
-        head = subprocess.Popen(
-            [
-                sys.executable, "-m", "ray.scripts.scripts", "start", "--head", "--block",
-                f"--port={port}", f"--num-cpus={num_cpus}", "--include-dashboard=false",
-                f"--temp-dir={temp_dir}", "--disable-usage-stats",
-            ],
-            stdout=log,
-            stderr=subprocess.STDOUT,
-            env={**os.environ, "RAY_ADDRESS": ""},
-        )  # fmt: skip
     try:
-        deadline = time.monotonic() + HEAD_START_TIMEOUT_S
-        while "Ray runtime started" not in log_path.read_text():
-            if head.poll() is not None or time.monotonic() > deadline:
-                raise RuntimeError(f"the Ray head did not start:\n{log_path.read_text()}")
-            time.sleep(0.2)
-        yield f"127.0.0.1:{port}"
-    finally:
-        head.terminate()
+        with open(log_path, "w") as log:
+            head = subprocess.Popen(
+                [
+                    sys.executable, "-m", "ray.scripts.scripts", "start", "--head", "--block",
+                    f"--port={port}", f"--num-cpus={num_cpus}", "--include-dashboard=false",
+                    f"--temp-dir={temp_dir}", "--disable-usage-stats",
+                ],
+                stdout=log,
+                stderr=subprocess.STDOUT,
+                env={**os.environ, "RAY_ADDRESS": ""},
+            )  # fmt: skip
         try:
-            head.wait(HEAD_STOP_TIMEOUT_S)
-        except subprocess.TimeoutExpired:
-            head.kill()
-            head.wait()
+            deadline = time.monotonic() + HEAD_START_TIMEOUT_S
+            while "Ray runtime started" not in log_path.read_text():
+                if head.poll() is not None or time.monotonic() > deadline:
+                    raise RuntimeError(f"the Ray head did not start:\n{log_path.read_text()}")
+                time.sleep(0.2)
+            yield f"127.0.0.1:{port}"
+        finally:
+            head.terminate()
+            try:
+                head.wait(HEAD_STOP_TIMEOUT_S)
+            except subprocess.TimeoutExpired:
+                head.kill()
+                head.wait()
+    finally:
         shutil.rmtree(temp_dir, ignore_errors=True)
         if token_before is None:
             os.environ.pop(TOKEN_PATH_VARIABLE, None)
