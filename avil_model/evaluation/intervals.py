@@ -64,12 +64,14 @@ class Spread:
 
 
 def _as_runs(samples_by_run: Sequence[Sequence[float]]) -> list[np.ndarray]:
+    """Each run's samples, sorted: the bootstrap draws by index, so sorting makes an
+    interval independent of the order the trials finished in."""
     runs = [np.asarray(samples, dtype=float) for samples in samples_by_run]
     if not runs:
         raise ValueError("an interval needs at least one run")
     if any(run.ndim != 1 or run.size == 0 for run in runs):
         raise ValueError("every run needs at least one sample, as a flat sequence")
-    return runs
+    return [np.sort(run) for run in runs]
 
 
 def run_means(samples_by_run: Sequence[Sequence[float]]) -> np.ndarray:

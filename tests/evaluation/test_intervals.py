@@ -54,6 +54,14 @@ def test_the_interval_is_reproducible_with_its_seed_and_moves_with_another() -> 
     assert other != hierarchical_interval(scores, config)
 
 
+def test_the_interval_is_the_same_whatever_order_the_trials_come_in() -> None:
+    # Workers finish trials in any order; a resumed evaluation appends in another.
+    scores = [[0.0, 0.7, 1.0, 1.0, 0.0], [0.0, 0.0, 0.7, 1.0], [1.0, 0.7, 0.7, 0.0, 1.0]]
+    shuffled = [list(reversed(run)) for run in scores]
+    config = BootstrapConfig(resamples=500, seed=3)
+    assert hierarchical_interval(shuffled, config) == hierarchical_interval(scores, config)
+
+
 def test_the_spread_is_over_the_run_means_and_absent_for_one_run() -> None:
     spread = run_spread([[0.0, 1.0], [1.0, 1.0], [0.7]])
     assert (spread.min, spread.max) == pytest.approx((0.5, 1.0))
