@@ -6,13 +6,16 @@ from avil_model.network.avil_network import (
     SpatialAttention,
     attention_centroid,
 )
+from avil_model.network.centroid_tracker import TRACK_RADIUS, CentroidTracker
 from avil_model.network.predictor import AttentionOutput, AvilPredictor, load_predictor
 
 __all__ = [
+    "TRACK_RADIUS",
     "ActionHead",
     "AttentionOutput",
     "AvilNetwork",
     "AvilPredictor",
+    "CentroidTracker",
     "SpatialAttention",
     "attention_centroid",
     "load_predictor",

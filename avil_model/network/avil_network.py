@@ -57,17 +57,22 @@ class SpatialAttention(nn.Module):
         return self.attention(pooled)
 
 
-def attention_centroid(logits: torch.Tensor, tolerance: float) -> torch.Tensor:
+def attention_centroid(
+    logits: torch.Tensor, tolerance: float, peak_region: torch.Tensor | None = None
+) -> torch.Tensor:
     """(batch, 2) mean (x, y) of the map's argmax plateau: the locations where the map
     sigmoid(logits) is within `tolerance` of its maximum and joined to the maximum through
     such locations (8-connected); pixel centres in normalized coordinates, (0, 0) top-left.
+    With `peak_region` (H, W) bool, the maximum is the region's, and its plateau may reach
+    out of the region.
 
     Without the joining, a distractor that lights up almost as much as the bowl pulls the
     centroid half way to it."""
     attention = torch.sigmoid(logits.float())
-    peak = attention.amax(dim=(2, 3), keepdim=True)
+    searched = attention if peak_region is None else attention.masked_fill(~peak_region, -1.0)
+    peak = searched.amax(dim=(2, 3), keepdim=True)
     near_peak = (attention >= peak - tolerance)[:, 0].cpu().numpy().astype(np.uint8)
-    at_peak = (attention == peak)[:, 0].cpu().numpy()
+    at_peak = (searched == peak)[:, 0].cpu().numpy()
     plateau = np.zeros(near_peak.shape, np.float32)
     for index, (candidates, peaks) in enumerate(zip(near_peak, at_peak, strict=True)):
         _, labels = cv2.connectedComponents(candidates, connectivity=8)

@@ -23,6 +23,7 @@ from avil_model.data.samples import JointNormalization
 from avil_model.data.training_camera import TRAINING_CAMERA_KEY, TrainingCamera
 from avil_model.errors import CheckpointError
 from avil_model.network.avil_network import AvilNetwork, attention_centroid, images_to_input
+from avil_model.network.centroid_tracker import CentroidTracker
 from collector.recording.contract import JOINT_COUNT
 
 
@@ -48,14 +49,24 @@ class AvilPredictor:
         self.training_camera = training_camera  # the rates and intrinsics it was trained on
         self.device = device
 
-    def predict(self, rgb: np.ndarray, joint_history_rad: np.ndarray) -> np.ndarray:
+    def predict(
+        self,
+        rgb: np.ndarray,
+        joint_history_rad: np.ndarray,
+        tracker: CentroidTracker | None = None,
+    ) -> np.ndarray:
         """(m, 6) next joint positions in rad, contract.JOINT_NAMES order, from an RGB image
         (H, W, 3) uint8 of any size (resized like the training frames) and the last joint
-        vectors (n, 6), oldest first; fewer than k are padded by repeating the first."""
+        vectors (n, 6), oldest first; fewer than k are padded by repeating the first. With a
+        `tracker`, f1's centroid is searched near the tracker's last one (frames of one
+        rollout in order); without, in the whole image."""
         images = self.image_input(rgb)
         history = self._history(joint_history_rad)
         with torch.inference_mode():
-            predicted = self.network(images, history)
+            if tracker is None:
+                predicted = self.network(images, history)
+            else:
+                predicted = self.network.head(tracker(self.network.attention(images)), history)
         return self.normalization.denormalize(predicted)[0].double().cpu().numpy()
 
     def attention(self, rgb: np.ndarray) -> AttentionOutput:
