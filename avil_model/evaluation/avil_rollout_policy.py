@@ -44,8 +44,9 @@ class AvilRolloutPolicy:
         max_lead_rad: float = MAX_LEAD_RAD,
         track_radius: float | None = TRACK_RADIUS,
     ) -> None:
-        """`track_radius`: how far (normalized image coordinates) f1's centroid is searched
-        from the last frame's; None searches every frame whole, as f1 alone does."""
+        """`track_radius`: how far (normalized image coordinates) f1's centroid may move
+        from the last frame's before the peak is looked for near the last centroid instead
+        (`CentroidTracker`); None takes f1's own centroid on every frame."""
         self.policy = policy
         self.max_lead_rad = max_lead_rad
         self._command_rad = np.zeros(JOINT_COUNT)

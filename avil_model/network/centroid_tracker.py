@@ -1,4 +1,4 @@
-"""f1's centroid followed across a rollout: each frame's plateau is searched near the last.
+"""f1's centroid followed across a rollout: a jump away from the last frame's is a prop.
 
 f1 looks at every frame afresh, and the centroid is the plateau joined to the map's peak
 (`attention_centroid`). While the arm hides most of the bowl in the scoop, a prop on the
@@ -29,8 +29,8 @@ TRACK_RADIUS = 0.2
 
 @dataclass
 class CentroidTracker:
-    """The centroid of one rollout's frames, each searched near the one before; `reset`
-    at the start of every rollout."""
+    """The centroid of one rollout's frames, each kept near the one before; `reset` at
+    the start of every rollout."""
 
     tolerance: float  # the argmax plateau's, as `attention_centroid`'s
     radius: float = TRACK_RADIUS
