@@ -58,8 +58,8 @@ class AvilPredictor:
         """(m, 6) next joint positions in rad, contract.JOINT_NAMES order, from an RGB image
         (H, W, 3) uint8 of any size (resized like the training frames) and the last joint
         vectors (n, 6), oldest first; fewer than k are padded by repeating the first. With a
-        `tracker`, f1's centroid is searched near the tracker's last one (frames of one
-        rollout in order); without, in the whole image."""
+        `tracker` (frames of one rollout in order), f1's centroid is kept near the last
+        frame's when it jumps (`CentroidTracker`); without, it is f1's own."""
         images = self.image_input(rgb)
         history = self._history(joint_history_rad)
         with torch.inference_mode():
