@@ -1,7 +1,8 @@
 """`TeleopServer`: the browser teleop page (viser) around a `TeleopSession`.
 
 Threads: viser calls the GUI and handle callbacks on its own threads; they only queue an
-`Action`, a `Jog` or a `JogChange`, or store the latest handle pose. One simulation thread
+`Action`, a `Jog` or a `JogChange`, or store the latest handle pose or slider edit (the
+sliders the server also moves are `FollowedInputs`, so no edit is lost). One simulation thread
 owns the session: each 60 Hz tick it applies the queued actions and the newest handle pose,
 steps the physics (recording when asked), sends the body and food poses to the page at
 `view_hz`, and the camera image and status at lower rates, then waits for the wall clock
@@ -29,6 +30,7 @@ from collector.sim.camera_worker import CameraWorker
 from collector.sim.cup_frame import with_pitch
 from collector.sim.scene_config import SceneConfig
 from collector.teleop.access import AccessPolicy, check_token, page_url
+from collector.teleop.followed_inputs import FollowedInputs
 from collector.teleop.gui import (
     NO_EPISODE,
     SCORE_OF_ACTION,
@@ -107,9 +109,7 @@ class TeleopServer:
         self.server.initial_camera.position = config.view_from_m
         self.server.initial_camera.look_at = config.view_at_m
         self._actions: queue.Queue[Action | Jog | JogChange] = queue.Queue()
-        self._gizmo_lock = threading.Lock()
-        self._joint_goal: np.ndarray | None = None
-        self._tilt_goal_deg: float | None = None
+        self._delete_lock = threading.Lock()
         self._jog_notice = ""
         self._snap_requested = threading.Event()
         self._delete_name: str | None = None  # confirmed on the page, for the sim thread
@@ -128,8 +128,7 @@ class TeleopServer:
             self.session.controller.limits,
             self.request,
         )
-        for slider in self.gui.joints:
-            slider.on_update(self._on_joint_slider)
+        self._joint_inputs = FollowedInputs(self.server, self.gui.joints)
         self.gui.delete_button.on_click(self._on_delete_click)
         teach = self.gui.teach
         self._view_lock = ViewLock(
@@ -138,7 +137,7 @@ class TeleopServer:
         teach.lock_view.on_update(lambda _event: self._view_lock.set_locked(teach.lock_view.value))
         teach.allow_turn.on_update(lambda _event: self._show_rings())
         teach.unlock_roll.on_update(lambda _event: self._show_rings())
-        teach.tilt_deg.on_update(self._on_tilt_slider)
+        self._tilt_input = FollowedInputs(self.server, (teach.tilt_deg,))
         self._show_rings()
         self._sync_joint_sliders()
         self._refresh_catalog()
@@ -163,7 +162,7 @@ class TeleopServer:
     def request_delete(self, name: str) -> None:
         """Queue the deletion of the folder's recording `name` (a file name of the list), as
         the confirmation on the page does; any other name is refused there."""
-        with self._gizmo_lock:
+        with self._delete_lock:
             self._delete_name = name
         self.request(Action.DELETE_EPISODE)
 
@@ -197,19 +196,6 @@ class TeleopServer:
     def _show_rings(self) -> None:
         teach = self.gui.teach
         self._handles.show_rings(teach.allow_turn.value, teach.unlock_roll.value)
-
-    def _on_tilt_slider(self, event: viser.GuiEvent) -> None:
-        if event.client is None:  # the server moving the slider to follow the goal
-            return
-        with self._gizmo_lock:
-            self._tilt_goal_deg = float(self.gui.teach.tilt_deg.value)
-
-    def _on_joint_slider(self, event: viser.GuiEvent) -> None:
-        if event.client is None:  # the server moving the sliders to follow the arm
-            return
-        goal = np.array([slider.value for slider in self.gui.joints], dtype=float)
-        with self._gizmo_lock:
-            self._joint_goal = goal
 
     def _on_delete_click(self, event: viser.GuiEvent) -> None:
         """Ask the person who clicked, in a modal, before deleting the chosen episode."""
@@ -269,15 +255,14 @@ class TeleopServer:
         """Hand the newest handle or slider goal to the controller; the handle report's
         receive time, if new."""
         drag = self._handles.take_drag()
-        with self._gizmo_lock:
-            joints, self._joint_goal = self._joint_goal, None
-            tilt_deg, self._tilt_goal_deg = self._tilt_goal_deg, None
+        joints_rad = self._joint_inputs.take_edit()
+        tilt = self._tilt_input.take_edit()
         controller = self.session.controller
-        if joints is not None:
-            controller.set_joint_goal(joints)
-        if tilt_deg is not None:
+        if joints_rad is not None:
+            controller.set_joint_goal(np.array(joints_rad))
+        if tilt is not None:
             pos_m, rot = controller.goal_pose
-            controller.set_goal_pose(pos_m, with_pitch(rot, float(np.deg2rad(tilt_deg))))
+            controller.set_goal_pose(pos_m, with_pitch(rot, float(np.deg2rad(tilt[0]))))
             self._snap_requested.set()
         if drag is None:
             return None
@@ -382,7 +367,7 @@ class TeleopServer:
         """Delete the recording confirmed on the page: only a name the folder's list offers
         for deletion, so never a file outside the folder, a partial file or the one under
         review."""
-        with self._gizmo_lock:
+        with self._delete_lock:
             name, self._delete_name = self._delete_name, None
         folder = self.config.session.folder
         in_review = self.session.recording_path
@@ -461,18 +446,12 @@ class TeleopServer:
 
     def _update_teach_panel(self) -> None:
         controller = self.session.controller
-        self.gui.teach.show(
-            controller.hold_reason,
-            self._jog_notice,
-            controller.queued_pose[1],
-            controller.queued_steps,
-        )
+        teach = self.gui.teach
+        teach.show(controller.hold_reason, self._jog_notice, controller.queued_steps)
+        self._tilt_input.show((teach.tilt_shown_deg(controller.queued_pose[1]),))
 
     def _sync_joint_sliders(self) -> None:
-        for slider, value in zip(
-            self.gui.joints, self.session.station.joint_targets_rad, strict=True
-        ):
-            slider.value = float(value)
+        self._joint_inputs.show([float(q) for q in self.session.station.joint_targets_rad])
 
     def _update_camera(self) -> None:
         """Show the camera: while recording, the recorder's own newest frame (no second

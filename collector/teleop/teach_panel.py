@@ -68,22 +68,21 @@ class TeachPanel:
     def speed(self) -> JogSpeed:
         return next(speed for speed in JOG_SPEEDS if speed.label == self.jog_speed.value)
 
-    def show(
-        self, hold_reason: str | None, jog_refusal: str, goal_rot: np.ndarray, queued_steps: int
-    ) -> None:
-        """The notice (why the arm holds, else the last refused jog, else the jog steps still
-        queued, else nothing) and the tilt the arm is going to on the slider; only what
-        changed goes to the page."""
+    def show(self, hold_reason: str | None, jog_refusal: str, queued_steps: int) -> None:
+        """The notice: why the arm holds, else the last refused jog, else the jog steps still
+        queued, else nothing; only a change goes to the page."""
         notice = f"⚠️ Held at the nearest reachable pose: {hold_reason}" if hold_reason else ""
         notice = notice or (f"⚠️ {jog_refusal}" if jog_refusal else "")
         if not notice and queued_steps:
             notice = f"Jogging: {queued_steps} more step{'s' if queued_steps > 1 else ''} queued"
         if self.notice.content != notice:
             self.notice.content = notice
+
+    def tilt_shown_deg(self, goal_rot: np.ndarray) -> int:
+        """The tilt slider's value for the spoon orientation `goal_rot`: its pitch in whole
+        degrees, clipped to the slider's range."""
         pitch_deg = float(np.rad2deg(cup_angles(goal_rot).pitch_rad))
-        tilt_deg = round(float(np.clip(pitch_deg, self.tilt_deg.min, self.tilt_deg.max)))
-        if self.tilt_deg.value != tilt_deg:
-            self.tilt_deg.value = tilt_deg
+        return round(float(np.clip(pitch_deg, self.tilt_deg.min, self.tilt_deg.max)))
 
     def change(self, change: JogChange) -> str | None:
         """Move the jog step or speed one notch (the dropdown shows it); None, or why it
