@@ -256,13 +256,13 @@ class TeleopServer:
         receive time, if new."""
         drag = self._handles.take_drag()
         joints_rad = self._joint_inputs.take_edit()
-        tilt = self._tilt_input.take_edit()
+        tilt_edit_deg = self._tilt_input.take_edit()
         controller = self.session.controller
         if joints_rad is not None:
             controller.set_joint_goal(np.array(joints_rad))
-        if tilt is not None:
+        if tilt_edit_deg is not None:
             pos_m, rot = controller.goal_pose
-            controller.set_goal_pose(pos_m, with_pitch(rot, float(np.deg2rad(tilt[0]))))
+            controller.set_goal_pose(pos_m, with_pitch(rot, float(np.deg2rad(tilt_edit_deg[0]))))
             self._snap_requested.set()
         if drag is None:
             return None

@@ -36,7 +36,9 @@ def on_loop(server: viser.ViserServer, fn: Callable[[], object]) -> None:
     asyncio.run_coroutine_threadsafe(run(), server.get_event_loop()).result(TIMEOUT_S)
 
 
-def person_edits(slider: viser.GuiSliderHandle[float], inputs: FollowedInputs, value: float):
+def person_edits(
+    slider: viser.GuiSliderHandle[float], inputs: FollowedInputs, value: float
+) -> Callable[[], None]:
     """What viser does with a page's edit: store the value, then run the callback."""
 
     def edit() -> None:
