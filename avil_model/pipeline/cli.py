@@ -4,6 +4,8 @@ avil-pipeline --output pipeline                              # the paper's setup
 avil-pipeline --output pipeline --seeds 0 1 2                # three trainings, one report
 avil-pipeline --output region --region                       # demos over the table region
 avil-pipeline --output lattice --region --region-layout lattice --episodes 48
+avil-pipeline --output near --region --region-radius-m 0.34 0.62 --region-layout lattice \\
+    --lattice-spacing-m 0.07 --episodes 83                    # the lattice, nearer the base too
 avil-pipeline --output page --recordings recordings/page      # your own demos, no expert's
 avil-pipeline --output quick --episodes 6 --labeled-frames 300 --epochs 5 --trials 1 \\
     --bowl TG --no-distractor-test                          # a five-minute tour
@@ -23,8 +25,7 @@ from avil_model.evaluation.grid import GridSpec
 from avil_model.evaluation.report import format_interval
 from avil_model.pipeline.pipeline import PipelineConfig, run_pipeline
 from collector.executor import ExecutorError
-from collector.expert.demos import REGION_LAYOUTS
-from collector.sim.table_region import TableRegion
+from collector.expert.region_arguments import add_region_arguments, region_from_arguments
 
 EXIT_BAD_INPUT = 2
 
@@ -99,26 +100,7 @@ def parse_config(argv: Sequence[str] | None = None) -> PipelineConfig:
         help="one pipeline per seed (demos, training, trials) in OUTPUT/seed-N/, then one "
         "report over them (default: %(default)s)",
     )
-    parser.add_argument(
-        "--region",
-        action="store_true",
-        help="demos with the bowl anywhere in the table region around P1-P3 (0.42-0.62 m from "
-        "the robot base, bearings 10-140 degrees) instead of at P1-P3 ± 2 cm",
-    )
-    parser.add_argument(
-        "--region-layout",
-        choices=REGION_LAYOUTS,
-        default=defaults.region_layout,
-        help="with --region: bowls uniform over the region's area, or on a lattice's points "
-        "in a seeded order, each jittered (default: %(default)s)",
-    )
-    parser.add_argument(
-        "--lattice-spacing-m",
-        type=float,
-        default=defaults.lattice_spacing_m,
-        help="with --region-layout lattice: distance between lattice points, m "
-        "(default: %(default)s)",
-    )
+    add_region_arguments(parser, defaults.region_layout, defaults.lattice_spacing_m)
     parser.add_argument(
         "--recordings",
         type=Path,
@@ -135,7 +117,7 @@ def parse_config(argv: Sequence[str] | None = None) -> PipelineConfig:
     return PipelineConfig(
         output=args.output,
         episodes=args.episodes,
-        region=TableRegion() if args.region else None,
+        region=region_from_arguments(args),
         region_layout=args.region_layout,
         lattice_spacing_m=args.lattice_spacing_m,
         ray_address=args.ray,

@@ -19,18 +19,17 @@ from pathlib import Path
 
 from collector.executor import ExecutorConfig, ExecutorError
 from collector.expert.demos import (
-    REGION_LAYOUTS,
     SUMMARY_FILE,
     DemosConfig,
     DemosSummary,
     make_demos,
 )
+from collector.expert.region_arguments import add_region_arguments, region_from_arguments
 from collector.expert.scripted_expert import ExpertConfig
 from collector.recording import contract
 from collector.recording.stop_signals import handle_stop_signals
 from collector.recording.types import RecordingError
 from collector.sim.condition_file import add_conditions_argument, conditions_from_file
-from collector.sim.table_region import TableRegion
 
 PROGRAM = "avil-demos"
 
@@ -50,7 +49,7 @@ def main(argv: Sequence[str] | None = None) -> int:
             expert=ExpertConfig(
                 still_s=arguments.still_s, hold_s=arguments.hold_s, push_rad=arguments.push_rad
             ),
-            region=_region(arguments),
+            region=region_from_arguments(arguments),
             region_layout=arguments.region_layout,
             lattice_spacing_m=arguments.lattice_spacing_m,
             distractor_set=arguments.distractor_set,
@@ -94,18 +93,8 @@ def format_summary(summary: DemosSummary) -> str:
     return "\n".join(lines)
 
 
-def _region(arguments: argparse.Namespace) -> TableRegion | None:
-    if not arguments.region:
-        return None
-    return TableRegion(
-        radius_range_m=tuple(arguments.region_radius_m),
-        bearing_range_deg=tuple(arguments.region_bearing_deg),
-    )
-
-
 def _parser() -> argparse.ArgumentParser:
     defaults = DemosConfig(folder=contract.DEFAULT_RECORDINGS_DIR)
-    region = TableRegion()
     parser = argparse.ArgumentParser(
         prog=PROGRAM,
         description=__doc__.splitlines()[0],
@@ -129,41 +118,7 @@ def _parser() -> argparse.ArgumentParser:
         help="named bowl positions (ignored with --region)",
     )
     add_conditions_argument(parser)
-    parser.add_argument(
-        "--region",
-        action="store_true",
-        help="place each episode's bowl at its own point of a table region instead of at "
-        "--positions",
-    )
-    parser.add_argument(
-        "--region-radius-m",
-        nargs=2,
-        type=float,
-        default=list(region.radius_range_m),
-        metavar=("NEAR", "FAR"),
-        help="the region's distance from the robot base (m)",
-    )
-    parser.add_argument(
-        "--region-bearing-deg",
-        nargs=2,
-        type=float,
-        default=list(region.bearing_range_deg),
-        metavar=("FROM", "TO"),
-        help="the region's bearing from the robot's +x axis towards +y (degrees); the paper's "
-        "P2 is at 17, P1 at 90, P3 at 131",
-    )
-    parser.add_argument(
-        "--region-layout",
-        choices=REGION_LAYOUTS,
-        default=defaults.region_layout,
-        help="uniform over the region's area, or a lattice's points in a seeded order",
-    )
-    parser.add_argument(
-        "--lattice-spacing-m",
-        type=float,
-        default=defaults.lattice_spacing_m,
-        help="distance between lattice points (m)",
-    )
+    add_region_arguments(parser, defaults.region_layout, defaults.lattice_spacing_m)
     parser.add_argument("--distractors", default=defaults.distractors, help="off, on or both")
     parser.add_argument(
         "--distractor-set", default=defaults.distractor_set, help="the props placed"

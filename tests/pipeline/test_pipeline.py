@@ -108,12 +108,17 @@ def test_the_cli_evaluates_a_part_of_the_grid_and_refuses_an_unknown_name(
     )
     assert lattice.region is not None and lattice.region_layout == "lattice"
     assert lattice.lattice_spacing_m == 0.1
+    near = cli.parse_config(["--region", "--region-radius-m", "0.34", "0.62"])
+    assert near.region is not None and near.region.radius_range_m == (0.34, 0.62)
+    assert near.region.bearing_range_deg == lattice.region.bearing_range_deg == (10.0, 140.0)
 
     for argv, message in (
         (["--bowl", "XX"], "XX"),
         (["--seeds"], "no seed to run"),
         (["--seeds", "1", "2", "1"], "seed 1 given twice"),
         (["--region-layout", "lattice"], "needs a region (--region)"),
+        (["--region", "--region-radius-m", "0.2", "0.6"], "leaves the reachable table"),
+        (["--region-radius-m", "0.34", "0.62"], "--region-radius-m and --region-bearing-deg need"),
         (["--recordings", str(tmp_path)], "no recordings to train on"),
         (["--recordings", str(tmp_path), "--region"], "with --recordings there are none"),
     ):
