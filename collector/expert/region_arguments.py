@@ -8,6 +8,12 @@ import argparse
 from collector.expert.demos import REGION_LAYOUTS
 from collector.sim.table_region import TableRegion
 
+_RADIUS_HELP = "the region's distance from the robot base, m"
+_BEARING_HELP = (
+    "the region's bearing from the robot's +x axis towards +y, degrees; the paper's P2 is at "
+    "17, P1 at 90, P3 at 131"
+)
+
 
 def add_region_arguments(
     parser: argparse.ArgumentParser, layout_default: str, lattice_spacing_default_m: float
@@ -22,23 +28,19 @@ def add_region_arguments(
         "0.42-0.62 m from the robot base, bearings 10-140 degrees, around P1-P3) instead of "
         "at named positions ± the jitter",
     )
-    parser.add_argument(
-        "--region-radius-m",
-        nargs=2,
-        type=float,
-        default=list(region.radius_range_m),
-        metavar=("NEAR", "FAR"),
-        help="with --region: the region's distance from the robot base, m (default: %(default)s)",
+    extents = (
+        ("--region-radius-m", region.radius_range_m, ("NEAR", "FAR"), _RADIUS_HELP),
+        ("--region-bearing-deg", region.bearing_range_deg, ("FROM", "TO"), _BEARING_HELP),
     )
-    parser.add_argument(
-        "--region-bearing-deg",
-        nargs=2,
-        type=float,
-        default=list(region.bearing_range_deg),
-        metavar=("FROM", "TO"),
-        help="with --region: the region's bearing from the robot's +x axis towards +y, "
-        "degrees; the paper's P2 is at 17, P1 at 90, P3 at 131 (default: %(default)s)",
-    )
+    for flag, default, metavar, meaning in extents:
+        parser.add_argument(
+            flag,
+            nargs=2,
+            type=float,
+            default=list(default),
+            metavar=metavar,
+            help=f"with --region: {meaning} (default: %(default)s)",
+        )
     parser.add_argument(
         "--region-layout",
         choices=REGION_LAYOUTS,
