@@ -47,7 +47,8 @@ def parse_config(argv: Sequence[str] | None = None) -> PipelineConfig:
         "--episodes",
         type=int,
         default=defaults.episodes,
-        help="scripted-expert demos (TG bowl, granular food, P1-P3) (default: %(default)s)",
+        help="scripted-expert demos, TG bowl and granular food, at P1-P3 or over the region with "
+        "--region (default: %(default)s)",
     )
     parser.add_argument(
         "--labeled-frames",
