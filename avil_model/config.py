@@ -91,6 +91,11 @@ class TrainConfig:
     stage2_joint_noise_rad: float = 0.02  # std of each sample's random joint offset, per joint
     stage2_correction_frames: float = 5.0  # frames over which the targets undo it (e-folding)
     stage2_slowed_fraction: float = 0.5  # share of samples whose joint history is slowed
+    # Stage 2 also trains on every training episode retargeted to this many virtual bowl
+    # placements, uniform over the table region below (avil_model.data.retarget); 0: none.
+    stage2_retargets: int = 0
+    stage2_retarget_radius_m: tuple[float, float] = (0.30, 0.66)  # from the robot base
+    stage2_retarget_bearing_deg: tuple[float, float] = (5.0, 150.0)  # from +x towards +y
     validation_fraction: float = 0.2  # of the episodes, never of the frames
     verified_only: bool = False  # train stage 1 on verified labels only
     augment: bool = True  # stage 1: images zoomed about the bowl, bowl painted, recoloured
@@ -114,6 +119,8 @@ class TrainConfig:
             raise ValueError(f"batch_size must be >= 1, got {self.batch_size}")
         if self.stage2_joint_noise_rad < 0.0 or self.stage2_correction_frames <= 0.0:
             raise ValueError("stage2_joint_noise_rad must be >= 0, stage2_correction_frames > 0")
+        if self.stage2_retargets < 0:
+            raise ValueError(f"stage2_retargets must be >= 0, got {self.stage2_retargets}")
         if not 0.0 <= self.stage2_slowed_fraction <= 1.0:
             raise ValueError("stage2_slowed_fraction must be in [0, 1]")
         if not 0.0 < self.validation_fraction < 1.0:

@@ -6,6 +6,10 @@ future steps are no targets. Frames before the arm first moves are no samples ei
 recording that starts still (the expert's settle, a teleoperator reaching for the mouse)
 would teach the policy that the start pose is a place to wait, and a policy that waits
 there never leaves. A stage-1 sample is a labeled frame and its mask.
+
+Retargeted episodes (`avil_model.data.retarget`) add frames of joints only: each one's
+centroid is that of its source episode's image at the same frame, moved by the episode's
+centroid offset, so no image is stored twice.
 """
 
 from __future__ import annotations
@@ -75,11 +79,26 @@ class JointNormalization:
 
 
 @dataclass(frozen=True)
-class SplitSamples:
-    """The frames of one split (train or validation) and the samples over them."""
+class RetargetedEpisode:
+    """A training episode's joints moved to a virtual bowl placement."""
 
-    images: torch.Tensor  # (frames, 3, H, W) uint8
+    source_index: int  # the episode (in the list given to `build_split`) it was made from
+    bowl_xy_m: np.ndarray  # (2,) where its virtual bowl stands, robot base frame
+    joints_rad: np.ndarray  # (frames, 6), as many frames as the source
+    centroid_offset_norm: np.ndarray  # (2,) image shift of the bowl, normalized coordinates
+
+
+@dataclass(frozen=True)
+class SplitSamples:
+    """The frames of one split (train or validation) and the samples over them. Images
+    are the recorded episodes' frames; joints are theirs followed by the retargeted
+    episodes' frames, each joint frame's centroid that of image `centroid_frames` moved by
+    `centroid_offsets`."""
+
+    images: torch.Tensor  # (images, 3, H, W) uint8
     joints: torch.Tensor  # (frames, 6) float32, normalized
+    centroid_frames: torch.Tensor  # (frames,) the image whose centroid each frame takes
+    centroid_offsets: torch.Tensor  # (frames, 2) float32, added to that centroid
     sample_frames: torch.Tensor  # (samples,) frame of each stage-2 sample
     history_frames: torch.Tensor  # (samples, k) frames of the state, oldest first
     action_frames: torch.Tensor  # (samples, m) frames of the action
@@ -115,28 +134,43 @@ def first_motion_frame(joints_rad: np.ndarray) -> int:
 
 
 def build_split(
-    episodes: list[Episode], network: NetworkConfig, normalization: JointNormalization
+    episodes: list[Episode],
+    network: NetworkConfig,
+    normalization: JointNormalization,
+    retargeted: list[RetargetedEpisode] | None = None,
 ) -> SplitSamples:
-    """Concatenate the episodes' frames and index their samples."""
+    """Concatenate the episodes' frames, then the retargeted episodes' joints, and index
+    their samples."""
     k, m = network.history_steps, network.future_steps
     sample_frames, history, actions, labeled, masks, boxes = [], [], [], [], [], []
+    image_starts = np.cumsum([0] + [len(episode) for episode in episodes])
+    sources = [(np.arange(len(episode)) + image_starts[i]) for i, episode in enumerate(episodes)]
+    offsets = [np.zeros((len(episode), 2)) for episode in episodes]
+    trajectories = [episode.joints_rad for episode in episodes]
+    for virtual in retargeted or []:
+        sources.append(np.arange(len(virtual.joints_rad)) + image_starts[virtual.source_index])
+        offsets.append(np.tile(virtual.centroid_offset_norm, (len(virtual.joints_rad), 1)))
+        trajectories.append(virtual.joints_rad)
     offset = 0
-    for episode in episodes:
-        frame_count = len(episode)
-        for t in range(first_motion_frame(episode.joints_rad), frame_count - m):
+    for joints_rad in trajectories:
+        frame_count = len(joints_rad)
+        for t in range(first_motion_frame(joints_rad), frame_count - m):
             sample_frames.append(offset + t)
             history.append([offset + max(0, t - k + 1 + i) for i in range(k)])
             actions.append([offset + t + 1 + i for i in range(m)])
+        offset += frame_count
+    for episode, start in zip(episodes, image_starts, strict=False):
         for index in sorted(episode.masks):
-            labeled.append(offset + index)
+            labeled.append(start + index)
             masks.append(episode.masks[index])
             boxes.append(episode.boxes_norm[index])
-        offset += frame_count
     height_px, width_px = network.image_height_px, network.image_width_px
-    joints_rad = np.concatenate([episode.joints_rad for episode in episodes])
+    joints_rad = np.concatenate(trajectories)
     return SplitSamples(
         images=torch.cat([episode.images for episode in episodes]),
         joints=torch.as_tensor(normalization.normalize(joints_rad), dtype=torch.float32),
+        centroid_frames=torch.as_tensor(np.concatenate(sources), dtype=torch.long),
+        centroid_offsets=torch.as_tensor(np.concatenate(offsets), dtype=torch.float32),
         sample_frames=torch.tensor(sample_frames, dtype=torch.long),
         history_frames=torch.tensor(history, dtype=torch.long).reshape(-1, k),
         action_frames=torch.tensor(actions, dtype=torch.long).reshape(-1, m),

@@ -91,6 +91,29 @@ def parse_config(argv: Sequence[str] | None = None) -> TrainConfig:
         default=defaults.stage2_slowed_fraction,
         help="share of stage-2 joint histories slowed towards a standstill (0: none)",
     )
+    parser.add_argument(
+        "--stage2-retargets",
+        type=int,
+        default=defaults.stage2_retargets,
+        help="also train stage 2 on each training episode moved by IK to this many virtual bowl "
+        "placements, uniform over the region below (0: none; needs simulated recordings)",
+    )
+    parser.add_argument(
+        "--stage2-retarget-radius-m",
+        type=float,
+        nargs=2,
+        metavar=("NEAR", "FAR"),
+        default=defaults.stage2_retarget_radius_m,
+        help="the virtual placements' distance from the robot base, metres",
+    )
+    parser.add_argument(
+        "--stage2-retarget-bearing-deg",
+        type=float,
+        nargs=2,
+        metavar=("FROM", "TO"),
+        default=defaults.stage2_retarget_bearing_deg,
+        help="the virtual placements' bearing, degrees from +x towards +y",
+    )
     parser.add_argument("--device", default=defaults.device, help="auto, cpu, cuda or cuda:N")
     parser.add_argument("--bf16", action="store_true", help="bfloat16 autocast for f1")
     parser.add_argument(
@@ -164,6 +187,9 @@ def parse_config(argv: Sequence[str] | None = None) -> TrainConfig:
             stage2_joint_noise_rad=args.stage2_joint_noise_rad,
             stage2_correction_frames=args.stage2_correction_frames,
             stage2_slowed_fraction=args.stage2_slowed_fraction,
+            stage2_retargets=args.stage2_retargets,
+            stage2_retarget_radius_m=tuple(args.stage2_retarget_radius_m),
+            stage2_retarget_bearing_deg=tuple(args.stage2_retarget_bearing_deg),
             validation_fraction=args.validation_fraction,
             verified_only=args.verified_only,
             augment=not args.no_augment,

@@ -59,6 +59,16 @@ def validation_attention(
     return logits, centroids, attention_quality(logits, masks, split.boxes_norm, centroids)
 
 
+def frame_centroids(
+    attention: SpatialAttention, split: SplitSamples, config: TrainConfig, device: torch.device
+) -> torch.Tensor:
+    """(frames, 2) f1's centroid for each joint frame of the split: that of its image, moved
+    by its centroid offset (non-zero on retargeted episodes' frames)."""
+    logits = attention_logits(attention, split.images, device, config.bf16)
+    image_centroids = attention_centroid(logits, config.network.argmax_tolerance)
+    return image_centroids[split.centroid_frames.to(device)] + split.centroid_offsets.to(device)
+
+
 def attention_stage(
     trained: nn.Module,
     attention: SpatialAttention,
@@ -119,15 +129,10 @@ def action_stage(
     """Stage 2: `trained` (f2-f4, or them under DDP) with MSE of the normalized next m
     joint vectors, on centroids of the frozen f1 computed once per frame (their mean and
     std standardize f2's input) and joint histories slowed by `HistorySlowdown` and
-    shifted by `JointOffset`."""
-    tolerance = config.network.argmax_tolerance
+    shifted by `JointOffset`; retargeted episodes' samples train beside the recorded ones."""
     attention.eval().requires_grad_(False)
-    train_centroids = attention_centroid(
-        attention_logits(attention, train.images, device, config.bf16), tolerance
-    )
-    validation_centroids = attention_centroid(
-        attention_logits(attention, validation.images, device, config.bf16), tolerance
-    )
+    train_centroids = frame_centroids(attention, train, config, device)
+    validation_centroids = frame_centroids(attention, validation, config, device)
     head.fit_centroid_scale(train_centroids[train.sample_frames])
     train_joints, validation_joints = train.joints.to(device), validation.joints.to(device)
     std_rad = torch.as_tensor(normalization.std_rad, dtype=torch.float32, device=device)

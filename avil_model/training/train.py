@@ -19,6 +19,7 @@ from typing import Any
 
 import torch
 from torch.nn.parallel import DistributedDataParallel
+from tqdm import tqdm
 
 from avil_model.checkpoint import (
     CHECKPOINTS_DIR,
@@ -28,8 +29,15 @@ from avil_model.checkpoint import (
 )
 from avil_model.config import TrainConfig
 from avil_model.data.episodes import Episode, LabelSource, labeler_source, load_episodes
-from avil_model.data.samples import JointNormalization, SplitSamples, build_split, split_episodes
-from avil_model.data.training_camera import TRAINING_CAMERA_KEY
+from avil_model.data.retarget import RetargetConfig, retarget_episodes
+from avil_model.data.samples import (
+    JointNormalization,
+    RetargetedEpisode,
+    SplitSamples,
+    build_split,
+    split_episodes,
+)
+from avil_model.data.training_camera import TRAINING_CAMERA_KEY, TrainingCamera
 from avil_model.errors import TrainingDiverged, TrainingInputError
 from avil_model.network.avil_network import AvilNetwork
 from avil_model.training import run_files
@@ -47,6 +55,7 @@ from avil_model.training.train_state import (
 )
 from avil_model.training.trained_conditions import TRAINED_CONDITIONS_KEY, conditions_of
 from collector.recording import contract
+from collector.sim.table_region import TableRegion
 
 QUALITY_JSON = "attention_quality.json"
 ATTENTION_PREFIX = "attention."  # f1's keys in AvilNetwork's state dict
@@ -74,6 +83,7 @@ def train(config: TrainConfig, label_source: LabelSource | None = None) -> RunRe
 class _Run:
     def __init__(self, config: TrainConfig, label_source: LabelSource, processes: Processes):
         self.config, self.processes, self.device = config, processes, processes.device
+        retarget_region = _retarget_region(config)
         loaded = load_episodes(config.recordings, config.network, config.conditions, label_source)
         episodes, self.camera = loaded.episodes, loaded.camera
         train_episodes, validation_episodes = split_episodes(
@@ -81,10 +91,14 @@ class _Run:
         )
         _require_labels(config.recordings, episodes, train_episodes)
         self.resume_from = prepare_run_dir(config, write=processes.is_main)
+        retargeted = _retargeted(
+            train_episodes, self.camera, config, retarget_region, processes.is_main
+        )
         self.normalization = JointNormalization.fit(
             [episode.joints_rad for episode in train_episodes]
+            + [virtual.joints_rad for virtual in retargeted]
         )
-        self.train = build_split(train_episodes, config.network, self.normalization)
+        self.train = build_split(train_episodes, config.network, self.normalization, retargeted)
         self._trained_conditions = conditions_of(
             [episode.scene_config for episode in train_episodes]
         )
@@ -307,6 +321,43 @@ class _Run:
 def _overlay_choice(split: SplitSamples) -> torch.Tensor:
     count = len(split.labeled_frames)
     return torch.linspace(0, count - 1, min(OVERLAY_FRAMES, count)).round().long().unique()
+
+
+def _retarget_region(config: TrainConfig) -> TableRegion:
+    """The region of the virtual placements; a one-line error where it leaves the reach."""
+    try:
+        return TableRegion(config.stage2_retarget_radius_m, config.stage2_retarget_bearing_deg)
+    except ValueError as error:
+        raise TrainingInputError(
+            f"--stage2-retarget-radius-m / --stage2-retarget-bearing-deg: {error}"
+        ) from error
+
+
+def _retargeted(
+    episodes: list[Episode],
+    camera: TrainingCamera,
+    config: TrainConfig,
+    region: TableRegion,
+    show_progress: bool,
+) -> list[RetargetedEpisode]:
+    """The training episodes retargeted to `config.stage2_retargets` placements each over
+    `region`, with a progress bar; none when it is 0."""
+    if config.stage2_retargets == 0:
+        return []
+    retarget = RetargetConfig(config.stage2_retargets, region, seed=config.seed)
+    # The bar shows after a second, so a recording refused at once leaves one line.
+    with tqdm(
+        total=len(episodes),
+        desc="retargeting episodes",
+        unit="episode",
+        delay=1.0,
+        disable=not show_progress,
+    ) as bar:
+        retargeted = retarget_episodes(
+            episodes, camera, retarget, lambda done, _total: bar.update(done - bar.n)
+        )
+        bar.set_postfix(kept=f"{len(retargeted)}/{len(episodes) * config.stage2_retargets}")
+    return retargeted
 
 
 def _require_labels(folder: Path, episodes: list[Episode], train_episodes: list[Episode]) -> None:

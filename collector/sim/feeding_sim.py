@@ -9,6 +9,8 @@ command leads the ramp by that much and the arm follows its targets without lag.
 
 from __future__ import annotations
 
+import itertools
+
 import mujoco
 import numpy as np
 
@@ -85,6 +87,14 @@ class FeedingSim:
         self.bonds.tear(self.data)
         self._target_rad = target.copy()
         self._ticks += 1
+
+    def follow(self, joints_rad: np.ndarray, ticks_per_frame: int) -> None:
+        """Drive the arm through joint positions given per camera frame (frames, 6), as
+        targets interpolated linearly over the `ticks_per_frame` ticks between frames: a
+        recorded or generated trajectory replayed in the physics."""
+        for previous, following in itertools.pairwise(np.asarray(joints_rad, dtype=float)):
+            for tick in range(1, ticks_per_frame + 1):
+                self.step(previous + (following - previous) * (tick / ticks_per_frame))
 
     def hold(self, duration_s: float) -> None:
         """Keep the current targets for `duration_s`."""

@@ -73,6 +73,17 @@ class SceneConfig:
         if self.control_rate_hz <= 0 or self.physics_substeps < 1:
             raise ValueError("control_rate_hz must be > 0 and physics_substeps >= 1")
 
+    def with_bowl_at(self, xy_m: tuple[float, float], name: str = "placed") -> SceneConfig:
+        """This scene with its bowl standing exactly at `xy_m` (robot base frame, no
+        jitter), a position of that `name` added to its conditions."""
+        point = (float(xy_m[0]), float(xy_m[1]))
+        return dataclasses.replace(
+            self,
+            position=name,
+            jitter_m=0.0,
+            conditions=self.conditions.with_positions({name: point}),
+        )
+
     @property
     def timestep_s(self) -> float:
         return 1.0 / (self.control_rate_hz * self.physics_substeps)
