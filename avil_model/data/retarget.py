@@ -10,8 +10,9 @@ share w of the move that grows smoothly over the approach's duration, from 0 at 
 pose every demonstration shares to 1 once the spoon is over the bowl's rim, so the virtual
 episode starts where the real ones start, bends towards the virtual bowl from its first
 motion, and scoops it as the demonstration scooped its own. The images stay as recorded;
-the head sees f1's centroid moved by the image shift of the bowl's centre
-(`centroid_offset_norm`), which is what f1 reports for a bowl standing there.
+the head sees f1's centroid moved by the image shift of the bowl's centre, corrected by
+how far f1's centroid sits from the projected centre where the demos' bowls stood
+(`avil_model.data.centroid_anchor`).
 
 A placement whose centre falls outside the image is not used, and a retarget the arm
 cannot follow (the IK misses the moved position by more than `position_tolerance_m`, a
@@ -93,8 +94,12 @@ def retarget_episodes(
                 config.max_joint_speed_rad_s,
             )
             if joints_rad is not None:
-                shift_norm = (target_px - source_px) / _size_px(camera)
-                retargeted.append(RetargetedEpisode(index, target_xy_m, joints_rad, shift_norm))
+                size_px = _size_px(camera)
+                retargeted.append(
+                    RetargetedEpisode(
+                        index, target_xy_m, joints_rad, target_px / size_px, source_px / size_px
+                    )
+                )
         if progress is not None:
             progress(index + 1, len(episodes))
     return retargeted

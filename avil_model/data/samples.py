@@ -8,8 +8,8 @@ would teach the policy that the start pose is a place to wait, and a policy that
 there never leaves. A stage-1 sample is a labeled frame and its mask.
 
 Retargeted episodes (`avil_model.data.retarget`) add frames of joints only: each one's
-centroid is that of its source episode's image at the same frame, moved by the episode's
-centroid offset, so no image is stored twice.
+centroid is that of its source episode's image at the same frame, moved to where f1 would
+see the virtual bowl (`avil_model.data.centroid_anchor`), so no image is stored twice.
 """
 
 from __future__ import annotations
@@ -85,20 +85,23 @@ class RetargetedEpisode:
     source_index: int  # the episode (in the list given to `build_split`) it was made from
     bowl_xy_m: np.ndarray  # (2,) where its virtual bowl stands, robot base frame
     joints_rad: np.ndarray  # (frames, 6), as many frames as the source
-    centroid_offset_norm: np.ndarray  # (2,) image shift of the bowl, normalized coordinates
+    bowl_image_norm: np.ndarray  # (2,) the virtual bowl's centre in the image, normalized
+    source_image_norm: np.ndarray  # (2,) the source episode's bowl centre, likewise
 
 
 @dataclass(frozen=True)
 class SplitSamples:
     """The frames of one split (train or validation) and the samples over them. Images
     are the recorded episodes' frames; joints are theirs followed by the retargeted
-    episodes' frames, each joint frame's centroid that of image `centroid_frames` moved by
-    `centroid_offsets`."""
+    episodes' frames, each joint frame's centroid that of image `centroid_frames`, moved on
+    a retargeted episode's frames (`retarget_rows`) as `centroid_anchor` says."""
 
     images: torch.Tensor  # (images, 3, H, W) uint8
     joints: torch.Tensor  # (frames, 6) float32, normalized
     centroid_frames: torch.Tensor  # (frames,) the image whose centroid each frame takes
-    centroid_offsets: torch.Tensor  # (frames, 2) float32, added to that centroid
+    retarget_rows: torch.Tensor  # (frames,) the retargeted episode of each frame, -1: none
+    first_images: torch.Tensor  # (episodes,) each recorded episode's first image
+    retargeted: tuple[RetargetedEpisode, ...]
     sample_frames: torch.Tensor  # (samples,) frame of each stage-2 sample
     history_frames: torch.Tensor  # (samples, k) frames of the state, oldest first
     action_frames: torch.Tensor  # (samples, m) frames of the action
@@ -145,11 +148,11 @@ def build_split(
     sample_frames, history, actions, labeled, masks, boxes = [], [], [], [], [], []
     image_starts = np.cumsum([0] + [len(episode) for episode in episodes])
     sources = [(np.arange(len(episode)) + image_starts[i]) for i, episode in enumerate(episodes)]
-    offsets = [np.zeros((len(episode), 2)) for episode in episodes]
+    rows = [np.full(len(episode), -1) for episode in episodes]
     trajectories = [episode.joints_rad for episode in episodes]
-    for virtual in retargeted or []:
+    for row, virtual in enumerate(retargeted or []):
         sources.append(np.arange(len(virtual.joints_rad)) + image_starts[virtual.source_index])
-        offsets.append(np.tile(virtual.centroid_offset_norm, (len(virtual.joints_rad), 1)))
+        rows.append(np.full(len(virtual.joints_rad), row))
         trajectories.append(virtual.joints_rad)
     offset = 0
     for joints_rad in trajectories:
@@ -170,7 +173,9 @@ def build_split(
         images=torch.cat([episode.images for episode in episodes]),
         joints=torch.as_tensor(normalization.normalize(joints_rad), dtype=torch.float32),
         centroid_frames=torch.as_tensor(np.concatenate(sources), dtype=torch.long),
-        centroid_offsets=torch.as_tensor(np.concatenate(offsets), dtype=torch.float32),
+        retarget_rows=torch.as_tensor(np.concatenate(rows), dtype=torch.long),
+        first_images=torch.as_tensor(image_starts[:-1], dtype=torch.long),
+        retargeted=tuple(retargeted or ()),
         sample_frames=torch.tensor(sample_frames, dtype=torch.long),
         history_frames=torch.tensor(history, dtype=torch.long).reshape(-1, k),
         action_frames=torch.tensor(actions, dtype=torch.long).reshape(-1, m),

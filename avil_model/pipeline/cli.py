@@ -33,6 +33,8 @@ EXIT_BAD_INPUT = 2
 def parse_config(argv: Sequence[str] | None = None) -> PipelineConfig:
     defaults = PipelineConfig()
     train_defaults = TrainConfig(recordings=Path())
+    near_m, far_m = train_defaults.stage2_retarget_radius_m
+    from_deg, to_deg = train_defaults.stage2_retarget_bearing_deg
     parser = argparse.ArgumentParser(
         prog="avil-pipeline",
         description=__doc__.split("\n")[0],
@@ -83,6 +85,16 @@ def parse_config(argv: Sequence[str] | None = None) -> PipelineConfig:
         "(avil-train --no-clutter) (default: with them)",
     )
     parser.add_argument(
+        "--retargets",
+        type=int,
+        default=train_defaults.stage2_retargets,
+        metavar="N",
+        help="stage 2 also trains on each demo moved by IK to N virtual bowl placements, "
+        f"{near_m:g}-{far_m:g} m from the base at bearings {from_deg:g}-{to_deg:g} deg "
+        "(avil-train --stage2-retargets); its epochs are then --epochs / (N + 1), as many "
+        "batches as without (default: %(default)s, none)",
+    )
+    parser.add_argument(
         "--device",
         default=train_defaults.device,
         help="torch device for training (default: %(default)s)",
@@ -115,6 +127,8 @@ def parse_config(argv: Sequence[str] | None = None) -> PipelineConfig:
         help="run the evaluation's trials on a Ray cluster: auto or HEAD:PORT",
     )
     args = parser.parse_args(argv)
+    if args.retargets < 0:
+        raise ValueError(f"--retargets must be >= 0, got {args.retargets}")
     return PipelineConfig(
         output=args.output,
         episodes=args.episodes,
@@ -127,7 +141,8 @@ def parse_config(argv: Sequence[str] | None = None) -> PipelineConfig:
         train=TrainConfig(
             recordings=Path(),
             stage1_epochs=args.epochs,
-            stage2_epochs=args.epochs,
+            stage2_epochs=max(1, round(args.epochs / (args.retargets + 1))),
+            stage2_retargets=args.retargets,
             device=args.device,
             threads=args.threads,
             clutter=args.clutter,

@@ -11,6 +11,7 @@ from torch import nn
 
 from avil_model.config import TrainConfig
 from avil_model.data.bowl_paint import BowlPaint
+from avil_model.data.centroid_anchor import anchored_offsets
 from avil_model.data.clutter_paste import ClutterPaste
 from avil_model.data.colour_jitter import ColourJitter
 from avil_model.data.history_slowdown import HistorySlowdown
@@ -62,11 +63,12 @@ def validation_attention(
 def frame_centroids(
     attention: SpatialAttention, split: SplitSamples, config: TrainConfig, device: torch.device
 ) -> torch.Tensor:
-    """(frames, 2) f1's centroid for each joint frame of the split: that of its image, moved
-    by its centroid offset (non-zero on retargeted episodes' frames)."""
+    """(frames, 2) f1's centroid for each joint frame of the split: that of its image, on a
+    retargeted episode's frames moved to where f1 would see its virtual bowl."""
     logits = attention_logits(attention, split.images, device, config.bf16)
     image_centroids = attention_centroid(logits, config.network.argmax_tolerance)
-    return image_centroids[split.centroid_frames.to(device)] + split.centroid_offsets.to(device)
+    offsets = anchored_offsets(image_centroids, split)
+    return image_centroids[split.centroid_frames.to(device)] + offsets
 
 
 def attention_stage(

@@ -8,8 +8,10 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+import torch
 
 from avil_model.config import ConditionFilter, NetworkConfig
+from avil_model.data.centroid_anchor import anchored_offsets
 from avil_model.data.episodes import Episode, load_episodes
 from avil_model.data.retarget import (
     RetargetConfig,
@@ -17,7 +19,12 @@ from avil_model.data.retarget import (
     retarget_episodes,
     retarget_joints,
 )
-from avil_model.data.samples import JointNormalization, build_split, first_motion_frame
+from avil_model.data.samples import (
+    JointNormalization,
+    RetargetedEpisode,
+    build_split,
+    first_motion_frame,
+)
 from avil_model.data.training_camera import TrainingCamera
 from avil_model.training import cli
 from collector.expert.scripted_expert import ExpertConfig, record_expert_episode
@@ -145,7 +152,7 @@ def test_the_retargeted_demo_scoops_its_virtual_bowl_in_the_physics(demo, ik):
     assert replayed_score(episode.joints_rad, target) == 0.0
 
 
-def test_retargets_land_in_the_region_and_shift_the_centroid_by_the_bowls_image_shift(demo):
+def test_retargets_land_in_the_region_with_their_bowls_projected_into_the_image(demo):
     episode, camera = demo
     region = TableRegion((0.40, 0.60), (30.0, 150.0))
     retargeted = retarget_episodes([episode], camera, RetargetConfig(4, region, seed=1))
@@ -161,17 +168,23 @@ def test_retargets_land_in_the_region_and_shift_the_centroid_by_the_bowls_image_
     for virtual in retargeted:
         assert virtual.source_index == 0 and region.contains(virtual.bowl_xy_m)[0]
         assert virtual.joints_rad.shape == episode.joints_rad.shape
-        np.testing.assert_allclose(
-            virtual.centroid_offset_norm,
-            bowl_norm(virtual.bowl_xy_m) - bowl_norm(bowl_of(episode)),
-            atol=1e-9,
-        )
+        np.testing.assert_allclose(virtual.bowl_image_norm, bowl_norm(virtual.bowl_xy_m))
+        np.testing.assert_allclose(virtual.source_image_norm, bowl_norm(bowl_of(episode)))
+
+
+def placed(episode: Episode, source: int, source_norm, bowl_norm) -> RetargetedEpisode:
+    """A retargeted episode of `source` with these projected bowls (its joints the demo's)."""
+    return RetargetedEpisode(
+        source, np.zeros(2), episode.joints_rad, np.array(bowl_norm), np.array(source_norm)
+    )
 
 
 def test_a_split_takes_retargeted_frames_centroids_from_their_source_images(demo):
-    episode, camera = demo
-    region = TableRegion((0.40, 0.60), (30.0, 150.0))
-    retargeted = retarget_episodes([episode, episode], camera, RetargetConfig(1, region))
+    episode, _ = demo
+    retargeted = [
+        placed(episode, 1, (0.5, 0.5), (0.3, 0.6)),
+        placed(episode, 0, (0.5, 0.5), (0.7, 0.4)),
+    ]
     network = NetworkConfig()
     normalization = JointNormalization.fit([episode.joints_rad])
     plain = build_split([episode, episode], network, normalization)
@@ -179,18 +192,45 @@ def test_a_split_takes_retargeted_frames_centroids_from_their_source_images(demo
     frames = len(episode)
 
     assert len(split.images) == len(plain.images) == 2 * frames
-    assert len(split.joints) == (2 + len(retargeted)) * frames
-    assert len(split.sample_frames) == len(plain.sample_frames) * (2 + len(retargeted)) // 2
+    assert len(split.joints) == 4 * frames and len(split.sample_frames) == 2 * len(
+        plain.sample_frames
+    )
+    np.testing.assert_array_equal(split.first_images, [0, frames])
     np.testing.assert_array_equal(split.centroid_frames[: 2 * frames], np.arange(2 * frames))
-    assert not split.centroid_offsets[: 2 * frames].any()
-    for number, virtual in enumerate(retargeted):
-        rows = slice((2 + number) * frames, (3 + number) * frames)
+    np.testing.assert_array_equal(split.retarget_rows[: 2 * frames], -1)
+    for row, virtual in enumerate(retargeted):
+        rows = slice((2 + row) * frames, (3 + row) * frames)
         source = np.arange(frames) + virtual.source_index * frames
         np.testing.assert_array_equal(split.centroid_frames[rows], source)
-        np.testing.assert_allclose(
-            split.centroid_offsets[rows], np.tile(virtual.centroid_offset_norm, (frames, 1)),
-            rtol=1e-6,
-        )  # fmt: skip
+        np.testing.assert_array_equal(split.retarget_rows[rows], row)
+
+
+def test_the_anchor_moves_a_retarget_to_where_f1_saw_a_recorded_bowl_there(demo):
+    episode, _ = demo
+    frames = len(episode)
+    # Two recorded episodes whose bowls project to (0.3, 0.5) and (0.7, 0.5); f1's centroid
+    # sat 0.02 above the first, 0.01 right of the second.
+    near, far = (
+        placed(episode, 0, (0.3, 0.5), (0.7, 0.5)),
+        placed(episode, 1, (0.7, 0.5), (0.5, 0.5)),
+    )
+    split = build_split(
+        [episode, episode],
+        NetworkConfig(),
+        JointNormalization.fit([episode.joints_rad]),
+        [near, far],
+    )
+    image_centroids = torch.zeros((2 * frames, 2))
+    image_centroids[0] = torch.tensor([0.3, 0.48])
+    image_centroids[frames] = torch.tensor([0.71, 0.5])
+    offsets = anchored_offsets(image_centroids, split)
+
+    assert not offsets[: 2 * frames].any()
+    # To the second bowl's place: its centroid there minus the first's, not the projected 0.4.
+    np.testing.assert_allclose(offsets[2 * frames], [0.41, 0.02], atol=2e-3)
+    # Half way, the offsets blend: (0.5 + 0.005, 0.5 - 0.01) - (0.71, 0.5).
+    np.testing.assert_allclose(offsets[3 * frames], [-0.205, -0.01], atol=2e-3)
+    assert torch.equal(offsets[2 * frames : 3 * frames], offsets[2 * frames].expand(frames, 2))
 
 
 def test_avil_train_refuses_a_negative_count_and_a_region_out_of_reach_in_one_line(

@@ -111,6 +111,9 @@ def test_the_cli_evaluates_a_part_of_the_grid_and_refuses_an_unknown_name(
     near = cli.parse_config(["--region", "--region-radius-m", "0.34", "0.62"])
     assert near.region is not None and near.region.radius_range_m == (0.34, 0.62)
     assert near.region.bearing_range_deg == lattice.region.bearing_range_deg == (10.0, 140.0)
+    retargeted = cli.parse_config(["--retargets", "8"]).train
+    assert retargeted.stage2_retargets == 8 and retargeted.stage1_epochs == 200
+    assert retargeted.stage2_epochs == 22  # 200 / 9 epochs of 9 times the samples
 
     for argv, message in (
         (["--bowl", "XX"], "XX"),
@@ -121,6 +124,7 @@ def test_the_cli_evaluates_a_part_of_the_grid_and_refuses_an_unknown_name(
         (["--region-radius-m", "0.34", "0.62"], "--region-radius-m and --region-bearing-deg need"),
         (["--recordings", str(tmp_path)], "no recordings to train on"),
         (["--recordings", str(tmp_path), "--region"], "with --recordings there are none"),
+        (["--retargets", "-1"], "--retargets must be >= 0"),
     ):
         assert cli.main(["--output", str(tmp_path / "run"), *argv]) == cli.EXIT_BAD_INPUT
         error = capsys.readouterr().err.strip()
