@@ -98,22 +98,20 @@ def parse_config(argv: Sequence[str] | None = None) -> TrainConfig:
         help="also train stage 2 on each training episode moved by IK to this many virtual bowl "
         "placements, uniform over the region below (0: none; needs simulated recordings)",
     )
-    parser.add_argument(
-        "--stage2-retarget-radius-m",
-        type=float,
-        nargs=2,
-        metavar=("NEAR", "FAR"),
-        default=defaults.stage2_retarget_radius_m,
-        help="the virtual placements' distance from the robot base, metres",
-    )
-    parser.add_argument(
-        "--stage2-retarget-bearing-deg",
-        type=float,
-        nargs=2,
-        metavar=("FROM", "TO"),
-        default=defaults.stage2_retarget_bearing_deg,
-        help="the virtual placements' bearing, degrees from +x towards +y",
-    )
+    for extent, ends, default, meaning in (
+        ("radius-m", ("NEAR", "FAR"), defaults.stage2_retarget_radius_m, "distance from the "
+         "robot base, metres"),
+        ("bearing-deg", ("FROM", "TO"), defaults.stage2_retarget_bearing_deg, "bearing, degrees "
+         "from +x towards +y"),
+    ):  # fmt: skip
+        parser.add_argument(
+            f"--stage2-retarget-{extent}",
+            type=float,
+            nargs=2,
+            metavar=ends,
+            default=default,
+            help=f"the virtual placements' {meaning}",
+        )
     parser.add_argument("--device", default=defaults.device, help="auto, cpu, cuda or cuda:N")
     parser.add_argument("--bf16", action="store_true", help="bfloat16 autocast for f1")
     parser.add_argument(
