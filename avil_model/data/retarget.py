@@ -17,9 +17,9 @@ how far f1's centroid sits from the projected centre where the demos' bowls stoo
 A placement whose centre falls outside the image is not used, and a retarget the arm
 cannot follow (the IK misses the moved position by more than `position_tolerance_m`, a
 step nears a singularity, a joint moves faster than the arm's teleop and expert speed
-limit) is dropped. This module runs the
-arm's kinematics and reads the simulated scene's camera from the recordings' scene
-metadata, so it needs recordings that carry both (every simulated one does).
+limit) is dropped. This module runs the arm's kinematics and reads the bowl's placement
+and the simulated scene's camera from the recordings' scene metadata, so it needs
+recordings that carry both (every simulated one does).
 """
 
 from __future__ import annotations
