@@ -162,7 +162,7 @@ def build_split(
             history.append([offset + max(0, t - k + 1 + i) for i in range(k)])
             actions.append([offset + t + 1 + i for i in range(m)])
         offset += frame_count
-    for episode, start in zip(episodes, image_starts, strict=False):
+    for episode, start in zip(episodes, image_starts[:-1], strict=True):
         for index in sorted(episode.masks):
             labeled.append(start + index)
             masks.append(episode.masks[index])
