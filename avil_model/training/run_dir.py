@@ -43,10 +43,12 @@ def _check_same_run(config: TrainConfig, config_path: Path) -> None:
     except (OSError, json.JSONDecodeError) as error:
         raise TrainingInputError(f"{config_path}: unreadable run config: {error}") from error
     current = json.loads(json.dumps(config.to_dict()))
+    # A run started before an option existed ran with its default.
+    defaults = json.loads(json.dumps(TrainConfig(recordings=config.recordings).to_dict()))
     changed = sorted(
         key
         for key in set(saved) | set(current)
-        if key not in MAY_CHANGE_ON_RESUME and saved.get(key) != current.get(key)
+        if key not in MAY_CHANGE_ON_RESUME and saved.get(key, defaults.get(key)) != current.get(key)
     )
     if changed:
         raise TrainingInputError(

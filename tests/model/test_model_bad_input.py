@@ -18,6 +18,7 @@ from foxglove_schemas_protobuf.JointStates_pb2 import JointStates
 from avil_model.errors import CheckpointError, TrainingInputError
 from avil_model.network.predictor import load_predictor
 from avil_model.training import cli
+from avil_model.training.run_dir import CONFIG_JSON, prepare_run_dir
 from avil_model.training.train import train
 from collector.recording import codecs
 from tests.model_helpers import TINY_NETWORK, tiny_config, write_labeled_recordings
@@ -105,6 +106,20 @@ def test_an_existing_run_needs_resume_with_the_same_options(
     assert "already holds a run; pass --resume" in line
     line = run_cli(capsys, str(recordings), "--output", str(run), "--resume", "--seed", "5")
     assert "--resume with different" in line and "seed" in line
+
+
+def test_a_run_started_before_an_option_existed_resumes_as_if_it_had_its_default(
+    tmp_path: Path,
+) -> None:
+    config = tiny_config(tmp_path / "recordings", tmp_path / "run", resume=True)
+    older = config.to_dict()
+    del older["stage2_retargets"]
+    (tmp_path / "run").mkdir()
+    (tmp_path / "run" / CONFIG_JSON).write_text(json.dumps(older))
+
+    assert prepare_run_dir(config, write=False) is None
+    with pytest.raises(TrainingInputError, match="--resume with different stage2_retargets"):
+        prepare_run_dir(dataclasses.replace(config, stage2_retargets=2), write=False)
 
 
 def test_stage1_from_a_checkpoint_of_another_shape_or_other_episodes(
