@@ -78,6 +78,9 @@ def retarget_episodes(
         T_world_cam = T_world_optical(scene.camera)
         rim_radius_m = scene.conditions.bowls[scene.bowl].top_radius_m
         source_px = _bowl_px(bowl_xy_m, config, T_world_cam, camera)
+        shares = approach_shares(episode.joints_rad, ik, bowl_xy_m, rim_radius_m)
+        if shares is None:
+            continue
         for target_xy_m in config.region.uniform_points(config.placements_per_episode, rng):
             target_px = _bowl_px(target_xy_m, config, T_world_cam, camera)
             if not _in_view(target_px, camera):
@@ -87,7 +90,7 @@ def retarget_episodes(
                 ik,
                 bowl_xy_m,
                 target_xy_m,
-                rim_radius_m,
+                shares,
                 ticks_per_frame / camera.control_hz,
                 ticks_per_frame,
                 config.position_tolerance_m,
@@ -110,22 +113,20 @@ def retarget_joints(
     ik: SpoonIK,
     bowl_xy_m: np.ndarray,
     target_xy_m: np.ndarray,
-    rim_radius_m: float,
+    shares: np.ndarray,
     frame_s: float,
     ticks_per_frame: int,
     position_tolerance_m: float,
     max_joint_speed_rad_s: float,
 ) -> np.ndarray | None:
     """(frames, 6) joints of the demonstration `joints_rad` (bowl at `bowl_xy_m`) moved to
-    a bowl at `target_xy_m`, or None where the arm cannot follow: the IK misses, a step
-    nears a singularity, or a joint would move faster than `max_joint_speed_rad_s`."""
+    a bowl at `target_xy_m` by the share of the move at each frame (`approach_shares`), or
+    None where the arm cannot follow: the IK misses, a step nears a singularity, or a joint
+    would move faster than `max_joint_speed_rad_s`."""
     radius_m, bearing_rad = math.hypot(*bowl_xy_m), math.atan2(bowl_xy_m[1], bowl_xy_m[0])
     radial_shift_m = math.hypot(*target_xy_m) - radius_m
     turn_rad = _wrapped(math.atan2(target_xy_m[1], target_xy_m[0]) - bearing_rad)
     outward = np.array([math.cos(bearing_rad), math.sin(bearing_rad), 0.0])
-    shares = approach_shares(joints_rad, ik, bowl_xy_m, rim_radius_m)
-    if shares is None:
-        return None
     moved = np.array(joints_rad, dtype=float)
     unturned = moved[0].copy()
     for frame, (joints, share) in enumerate(zip(joints_rad, shares, strict=True)):
@@ -137,11 +138,12 @@ def retarget_joints(
         before = unturned
         for _ in range(ticks_per_frame):
             unturned = ik.solve(unturned, target_m, rotation, frame_s / ticks_per_frame)
+        miss_m = np.linalg.norm(ik.site_pose(unturned)[0] - target_m)
         for _ in range(IK_CATCH_UP_SOLVES):
-            if np.linalg.norm(ik.site_pose(unturned)[0] - target_m) <= position_tolerance_m:
+            if miss_m <= position_tolerance_m:
                 break
             unturned = ik.solve(unturned, target_m, rotation, frame_s / ticks_per_frame)
-        miss_m = np.linalg.norm(ik.site_pose(unturned)[0] - target_m)
+            miss_m = np.linalg.norm(ik.site_pose(unturned)[0] - target_m)
         if miss_m > position_tolerance_m or ik.branch_change(before, unturned) is not None:
             return None
         moved[frame] = unturned

@@ -66,8 +66,9 @@ def polar(radius_m: float, bearing_rad: float) -> np.ndarray:
 
 
 def moved(episode: Episode, ik: SpoonIK, target_xy_m: np.ndarray) -> np.ndarray | None:
+    shares = approach_shares(episode.joints_rad, ik, bowl_of(episode), RIM_RADIUS_M)
     return retarget_joints(
-        episode.joints_rad, ik, bowl_of(episode), target_xy_m, RIM_RADIUS_M, FRAME_S, TICKS,
+        episode.joints_rad, ik, bowl_of(episode), target_xy_m, shares, FRAME_S, TICKS,
         TOLERANCE_M, MAX_SPEED_RAD_S,
     )  # fmt: skip
 
