@@ -96,6 +96,12 @@ class TrainConfig:
     stage2_retargets: int = 0
     stage2_retarget_radius_m: tuple[float, float] = (0.30, 0.66)  # from the robot base
     stage2_retarget_bearing_deg: tuple[float, float] = (5.0, 150.0)  # from +x towards +y
+    # Each virtual bowl reached only from the demos whose bowl stood within this of the demo
+    # bowl nearest it; None: from every demo.
+    stage2_retarget_nearest_m: float | None = None
+    # Stage 2 trains on at most this much of each demo's final hold above the bowl
+    # (avil_model.data.final_hold); None: all of it.
+    stage2_hold_kept_s: float | None = None
     validation_fraction: float = 0.2  # of the episodes, never of the frames
     verified_only: bool = False  # train stage 1 on verified labels only
     augment: bool = True  # stage 1: images zoomed about the bowl, bowl painted, recoloured
@@ -121,6 +127,12 @@ class TrainConfig:
             raise ValueError("stage2_joint_noise_rad must be >= 0, stage2_correction_frames > 0")
         if self.stage2_retargets < 0:
             raise ValueError(f"stage2_retargets must be >= 0, got {self.stage2_retargets}")
+        if self.stage2_retarget_nearest_m is not None and self.stage2_retarget_nearest_m < 0.0:
+            raise ValueError(
+                f"stage2_retarget_nearest_m must be >= 0, got {self.stage2_retarget_nearest_m}"
+            )
+        if self.stage2_hold_kept_s is not None and self.stage2_hold_kept_s < 0.0:
+            raise ValueError(f"stage2_hold_kept_s must be >= 0, got {self.stage2_hold_kept_s}")
         if not 0.0 <= self.stage2_slowed_fraction <= 1.0:
             raise ValueError("stage2_slowed_fraction must be in [0, 1]")
         if not 0.0 < self.validation_fraction < 1.0:

@@ -41,6 +41,7 @@ from collector.sim.scene_config import SceneConfig
 from collector.sim.table_region import TableRegion
 
 IK_CATCH_UP_SOLVES = 4  # extra IK steps a frame may take before its miss counts
+PLACEMENT_DRAW_ROUNDS = 64  # rounds of candidate placements drawn for a demo's share
 
 
 @dataclass(frozen=True)
@@ -54,6 +55,9 @@ class RetargetConfig:
     # The fastest a moved joint may go: the speed limit of the IK that teleop and the
     # scripted expert drive the arm with (2 rad/s), and the measured joints' overshoot of it.
     max_joint_speed_rad_s: float = 2.5
+    # Reach a virtual bowl only from the demos whose bowl stood within this of the demo bowl
+    # nearest it (the smallest moves, and the approach of the demos there); None: from all.
+    nearest_margin_m: float | None = None
     seed: int = 0
 
 
@@ -64,10 +68,12 @@ def retarget_episodes(
     progress: Callable[[int, int], None] | None = None,
 ) -> list[RetargetedEpisode]:
     """`config.placements_per_episode` retargets of each episode, placements drawn
-    uniformly over `config.region` (seeded), those the arm cannot follow left out;
+    uniformly over `config.region` or, with `config.nearest_margin_m`, over the part of it
+    nearest the episode's bowl (seeded), those the arm cannot follow left out;
     `progress(done, total)` after each episode. Every episode's scene metadata is checked
     before the first retarget: a one-line `TrainingInputError` names one that lacks it."""
     sources = [(_scene_of(episode), _placed_bowl_xy_m(episode)) for episode in episodes]
+    bowls_xy_m = np.array([bowl_xy_m for _, bowl_xy_m in sources]).reshape(-1, 2)
     rng = np.random.default_rng(config.seed)
     ticks_per_frame = max(1, round(camera.control_hz / camera.camera_hz))
     solvers: dict[str | None, SpoonIK] = {}
@@ -81,7 +87,7 @@ def retarget_episodes(
         shares = approach_shares(episode.joints_rad, ik, bowl_xy_m, rim_radius_m)
         if shares is None:
             continue
-        for target_xy_m in config.region.uniform_points(config.placements_per_episode, rng):
+        for target_xy_m in _placements(config, bowl_xy_m, bowls_xy_m, rng):
             target_px = _bowl_px(target_xy_m, config, T_world_cam, camera)
             if not _in_view(target_px, camera):
                 continue
@@ -172,6 +178,30 @@ def approach_shares(
     rim = start + int(np.argmax(over_rim[start:]))
     progress = np.clip((np.arange(len(joints_rad)) - start) / max(rim - start, 1), 0.0, 1.0)
     return progress * progress * (3.0 - 2.0 * progress)
+
+
+def _placements(
+    config: RetargetConfig,
+    bowl_xy_m: np.ndarray,
+    bowls_xy_m: np.ndarray,
+    rng: np.random.Generator,
+) -> np.ndarray:
+    """(n, 2) virtual bowl placements for the demo whose bowl stood at `bowl_xy_m`:
+    `config.placements_per_episode` uniform over the region, or, with a nearest margin,
+    uniform over the part of it where this bowl is within the margin of the nearest of
+    `bowls_xy_m` (fewer where that part is too small to draw them from)."""
+    count = config.placements_per_episode
+    if config.nearest_margin_m is None:
+        return config.region.uniform_points(count, rng)
+    kept: list[np.ndarray] = []
+    for _ in range(PLACEMENT_DRAW_ROUNDS):
+        points_m = config.region.uniform_points(4 * count, rng)
+        nearest_m = np.linalg.norm(points_m[:, None] - bowls_xy_m[None], axis=2).min(axis=1)
+        own_m = np.linalg.norm(points_m - bowl_xy_m, axis=1)
+        kept.extend(points_m[own_m <= nearest_m + config.nearest_margin_m])
+        if len(kept) >= count:
+            break
+    return np.array(kept[:count]).reshape(-1, 2)
 
 
 def _bowl_px(

@@ -141,9 +141,11 @@ def build_split(
     network: NetworkConfig,
     normalization: JointNormalization,
     retargeted: list[RetargetedEpisode] | None = None,
+    sample_ends: list[int] | None = None,
 ) -> SplitSamples:
     """Concatenate the episodes' frames, then the retargeted episodes' joints, and index
-    their samples."""
+    their samples; with `sample_ends` (one per episode, then per retargeted episode), no
+    sample starts at or after its trajectory's end frame (`avil_model.data.final_hold`)."""
     k, m = network.history_steps, network.future_steps
     sample_frames, history, actions, labeled, masks, boxes = [], [], [], [], [], []
     image_starts = np.cumsum([0] + [len(episode) for episode in episodes])
@@ -154,10 +156,13 @@ def build_split(
         sources.append(np.arange(len(virtual.joints_rad)) + image_starts[virtual.source_index])
         rows.append(np.full(len(virtual.joints_rad), row))
         trajectories.append(virtual.joints_rad)
+    ends = [len(joints_rad) for joints_rad in trajectories] if sample_ends is None else sample_ends
+    if len(ends) != len(trajectories):
+        raise ValueError(f"{len(ends)} sample ends for {len(trajectories)} trajectories")
     offset = 0
-    for joints_rad in trajectories:
+    for joints_rad, end in zip(trajectories, ends, strict=True):
         frame_count = len(joints_rad)
-        for t in range(first_motion_frame(joints_rad), frame_count - m):
+        for t in range(first_motion_frame(joints_rad), min(end, frame_count - m)):
             sample_frames.append(offset + t)
             history.append([offset + max(0, t - k + 1 + i) for i in range(k)])
             actions.append([offset + t + 1 + i for i in range(m)])

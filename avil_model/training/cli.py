@@ -98,6 +98,21 @@ def parse_config(argv: Sequence[str] | None = None) -> TrainConfig:
         help="also train stage 2 on each training episode moved by IK to this many virtual bowl "
         "placements, uniform over the region below (0: none; needs simulated recordings)",
     )
+    parser.add_argument(
+        "--stage2-retarget-nearest-m",
+        type=float,
+        default=defaults.stage2_retarget_nearest_m,
+        metavar="M",
+        help="reach each virtual bowl only from the demos whose bowl stood within M metres of "
+        "the demo bowl nearest it; default: from every demo",
+    )
+    parser.add_argument(
+        "--stage2-hold-kept-s",
+        type=float,
+        default=defaults.stage2_hold_kept_s,
+        help="train stage 2 on at most this many seconds of each demo's final hold above the "
+        "bowl (the spoon within 3 cm of where it ends); default: all of it",
+    )
     for extent, ends, default, meaning in (
         ("radius-m", ("NEAR", "FAR"), defaults.stage2_retarget_radius_m, "distance from the "
          "robot base, metres"),
@@ -188,6 +203,8 @@ def parse_config(argv: Sequence[str] | None = None) -> TrainConfig:
             stage2_retargets=args.stage2_retargets,
             stage2_retarget_radius_m=tuple(args.stage2_retarget_radius_m),
             stage2_retarget_bearing_deg=tuple(args.stage2_retarget_bearing_deg),
+            stage2_retarget_nearest_m=args.stage2_retarget_nearest_m,
+            stage2_hold_kept_s=args.stage2_hold_kept_s,
             validation_fraction=args.validation_fraction,
             verified_only=args.verified_only,
             augment=not args.no_augment,

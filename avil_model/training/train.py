@@ -17,6 +17,7 @@ from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import Any
 
+import numpy as np
 import torch
 from torch.nn.parallel import DistributedDataParallel
 from tqdm import tqdm
@@ -29,6 +30,7 @@ from avil_model.checkpoint import (
 )
 from avil_model.config import TrainConfig
 from avil_model.data.episodes import Episode, LabelSource, labeler_source, load_episodes
+from avil_model.data.final_hold import sample_end_frames
 from avil_model.data.retarget import RetargetConfig, retarget_episodes
 from avil_model.data.samples import (
     JointNormalization,
@@ -55,6 +57,7 @@ from avil_model.training.train_state import (
 )
 from avil_model.training.trained_conditions import TRAINED_CONDITIONS_KEY, conditions_of
 from collector.recording import contract
+from collector.sim.ik import SpoonIK
 from collector.sim.table_region import TableRegion
 
 QUALITY_JSON = "attention_quality.json"
@@ -98,11 +101,27 @@ class _Run:
             [episode.joints_rad for episode in train_episodes]
             + [virtual.joints_rad for virtual in retargeted]
         )
-        self.train = build_split(train_episodes, config.network, self.normalization, retargeted)
+        train_trajectories = [episode.joints_rad for episode in train_episodes] + [
+            virtual.joints_rad for virtual in retargeted
+        ]
+        self.train = build_split(
+            train_episodes,
+            config.network,
+            self.normalization,
+            retargeted,
+            _sample_ends(config, train_trajectories, self.camera),
+        )
         self._trained_conditions = conditions_of(
             [episode.scene_config for episode in train_episodes]
         )
-        self.validation = build_split(validation_episodes, config.network, self.normalization)
+        self.validation = build_split(
+            validation_episodes,
+            config.network,
+            self.normalization,
+            sample_ends=_sample_ends(
+                config, [episode.joints_rad for episode in validation_episodes], self.camera
+            ),
+        )
         torch.manual_seed(config.seed)
         self.model = AvilNetwork(
             config.network, torch.from_numpy(self.normalization.step_scale)
@@ -323,6 +342,17 @@ def _overlay_choice(split: SplitSamples) -> torch.Tensor:
     return torch.linspace(0, count - 1, min(OVERLAY_FRAMES, count)).round().long().unique()
 
 
+def _sample_ends(
+    config: TrainConfig, trajectories_rad: list[np.ndarray], camera: TrainingCamera
+) -> list[int] | None:
+    """Where each trajectory's stage-2 samples end: `config.stage2_hold_kept_s` into its
+    final hold (the UR5e's kinematics); None to keep every frame."""
+    if config.stage2_hold_kept_s is None:
+        return None
+    kept_frames = round(config.stage2_hold_kept_s * camera.camera_hz)
+    return sample_end_frames(trajectories_rad, SpoonIK(), kept_frames)
+
+
 def _retarget_region(config: TrainConfig) -> TableRegion:
     """The region of the virtual placements; a one-line error where it leaves the reach."""
     try:
@@ -344,7 +374,12 @@ def _retargeted(
     `region`, with a progress bar; none when it is 0."""
     if config.stage2_retargets == 0:
         return []
-    retarget = RetargetConfig(config.stage2_retargets, region, seed=config.seed)
+    retarget = RetargetConfig(
+        config.stage2_retargets,
+        region,
+        nearest_margin_m=config.stage2_retarget_nearest_m,
+        seed=config.seed,
+    )
     # The bar shows after a second, so a recording refused at once leaves one line.
     with tqdm(
         total=len(episodes),

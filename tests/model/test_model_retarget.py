@@ -3,6 +3,7 @@ kinematics, and the moved demo replayed in the real physics."""
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from pathlib import Path
 
@@ -171,6 +172,31 @@ def test_retargets_land_in_the_region_with_their_bowls_projected_into_the_image(
         assert virtual.joints_rad.shape == episode.joints_rad.shape
         np.testing.assert_allclose(virtual.bowl_image_norm, bowl_norm(virtual.bowl_xy_m))
         np.testing.assert_allclose(virtual.source_image_norm, bowl_norm(bowl_of(episode)))
+
+
+def test_with_a_nearest_margin_a_demo_reaches_only_the_bowls_nearest_its_own(demo):
+    episode, camera = demo
+    # A second demo whose bowl stood to the robot's left (its joints never come over it, so
+    # it gives no retargets of its own; its bowl only splits the region).
+    left_xy_m = [-0.35, 0.40]
+    left = dataclasses.replace(
+        episode,
+        scene_config={**episode.scene_config, contract.SCENE_KEY_PLACED_BOWL_XY: left_xy_m},
+    )
+    region = TableRegion((0.35, 0.60), (60.0, 150.0))
+    margin_m = 0.02
+
+    def own_side(config: RetargetConfig) -> list[bool]:
+        retargeted = retarget_episodes([episode, left], camera, config)
+        assert retargeted and {virtual.source_index for virtual in retargeted} == {0}
+        return [
+            np.linalg.norm(virtual.bowl_xy_m - bowl_of(episode))
+            <= np.linalg.norm(virtual.bowl_xy_m - left_xy_m) + margin_m
+            for virtual in retargeted
+        ]
+
+    assert all(own_side(RetargetConfig(6, region, nearest_margin_m=margin_m, seed=2)))
+    assert not all(own_side(RetargetConfig(6, region, seed=2)))
 
 
 def placed(episode: Episode, source: int, source_norm, bowl_norm) -> RetargetedEpisode:
