@@ -16,6 +16,7 @@ from pathlib import Path
 from typing import NoReturn
 
 from avil_model.config import ConditionFilter, NetworkConfig, TrainConfig
+from avil_model.data.final_hold import FINAL_HOLD_RADIUS_M
 from avil_model.errors import TrainingDiverged, TrainingInputError
 from avil_model.training.train import train
 from collector.recording import contract
@@ -110,8 +111,10 @@ def parse_config(argv: Sequence[str] | None = None) -> TrainConfig:
         "--stage2-hold-kept-s",
         type=float,
         default=defaults.stage2_hold_kept_s,
+        metavar="S",
         help="train stage 2 on at most this many seconds of each demo's final hold above the "
-        "bowl (the spoon within 3 cm of where it ends); default: all of it",
+        f"bowl (the spoon within {FINAL_HOLD_RADIUS_M * 100:g} cm of where it ends); default: "
+        "all of it",
     )
     for extent, ends, default, meaning in (
         ("radius-m", ("NEAR", "FAR"), defaults.stage2_retarget_radius_m, "distance from the "
