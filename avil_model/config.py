@@ -144,3 +144,26 @@ class TrainConfig:
         values["output"] = str(self.output)
         values["stage1_from"] = None if self.stage1_from is None else str(self.stage1_from)
         return values
+
+
+@dataclass(frozen=True)
+class RetargetRecipe:
+    """Stage 2 on the demos retargeted over the table, with the settings it needs there
+    (decisions 033 and 034 in docs/decisions/): each demo carried to `placements_per_demo`
+    virtual bowls, each reached from the demos nearest it, and only the start of each demo's
+    final hold, where the policy would otherwise learn to stop over the bowl."""
+
+    placements_per_demo: int = 8
+    nearest_margin_m: float = 0.05
+    hold_kept_s: float = 0.5
+
+    def applied_to(self, config: TrainConfig) -> TrainConfig:
+        """`config` with this recipe's stage 2; its epochs divided by placements + 1, so
+        stage 2 runs as many batches as on the recorded demos alone."""
+        return dataclasses.replace(
+            config,
+            stage2_epochs=max(1, round(config.stage2_epochs / (self.placements_per_demo + 1))),
+            stage2_retargets=self.placements_per_demo,
+            stage2_retarget_nearest_m=self.nearest_margin_m,
+            stage2_hold_kept_s=self.hold_kept_s,
+        )

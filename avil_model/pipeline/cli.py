@@ -18,7 +18,7 @@ import sys
 from collections.abc import Sequence
 from pathlib import Path
 
-from avil_model.config import TrainConfig
+from avil_model.config import RetargetRecipe, TrainConfig
 from avil_model.errors import TrainingDiverged, TrainingInputError
 from avil_model.evaluation.cli import add_grid_selection_arguments
 from avil_model.evaluation.grid import GridSpec
@@ -35,6 +35,7 @@ def parse_config(argv: Sequence[str] | None = None) -> PipelineConfig:
     train_defaults = TrainConfig(recordings=Path())
     near_m, far_m = train_defaults.stage2_retarget_radius_m
     from_deg, to_deg = train_defaults.stage2_retarget_bearing_deg
+    recipe = RetargetRecipe()
     parser = argparse.ArgumentParser(
         prog="avil-pipeline",
         description=__doc__.split("\n")[0],
@@ -90,9 +91,12 @@ def parse_config(argv: Sequence[str] | None = None) -> PipelineConfig:
         default=train_defaults.stage2_retargets,
         metavar="N",
         help="stage 2 also trains on each demo moved by IK to N virtual bowl placements, "
-        f"{near_m:g}-{far_m:g} m from the base at bearings {from_deg:g}-{to_deg:g} deg "
-        "(avil-train --stage2-retargets); its epochs are then --epochs / (N + 1), as many "
-        "batches as without (default: %(default)s, none)",
+        f"{near_m:g}-{far_m:g} m from the base at bearings {from_deg:g}-{to_deg:g} deg, each "
+        f"reached from the demos within {recipe.nearest_margin_m:g} m of the nearest one, "
+        f"with the first {recipe.hold_kept_s:g} s of each final hold (avil-train "
+        f"--stage2-retargets N --stage2-retarget-nearest-m {recipe.nearest_margin_m:g} "
+        f"--stage2-hold-kept-s {recipe.hold_kept_s:g}); its epochs are then --epochs / "
+        "(N + 1), as many batches as without (default: %(default)s, none)",
     )
     parser.add_argument(
         "--device",
@@ -129,6 +133,16 @@ def parse_config(argv: Sequence[str] | None = None) -> PipelineConfig:
     args = parser.parse_args(argv)
     if args.retargets < 0:
         raise ValueError(f"--retargets must be >= 0, got {args.retargets}")
+    train = TrainConfig(
+        recordings=Path(),
+        stage1_epochs=args.epochs,
+        stage2_epochs=args.epochs,
+        device=args.device,
+        threads=args.threads,
+        clutter=args.clutter,
+    )
+    if args.retargets:
+        train = RetargetRecipe(args.retargets).applied_to(train)
     return PipelineConfig(
         output=args.output,
         episodes=args.episodes,
@@ -138,15 +152,7 @@ def parse_config(argv: Sequence[str] | None = None) -> PipelineConfig:
         ray_address=args.ray,
         recordings=args.recordings,
         labeled_frames=args.labeled_frames,
-        train=TrainConfig(
-            recordings=Path(),
-            stage1_epochs=args.epochs,
-            stage2_epochs=max(1, round(args.epochs / (args.retargets + 1))),
-            stage2_retargets=args.retargets,
-            device=args.device,
-            threads=args.threads,
-            clutter=args.clutter,
-        ),
+        train=train,
         grid=GridSpec(
             bowls=tuple(args.bowl),
             foods=tuple(args.food),

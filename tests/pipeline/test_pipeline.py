@@ -7,7 +7,7 @@ import json
 from dataclasses import replace
 from pathlib import Path
 
-from avil_model.config import NetworkConfig, TrainConfig
+from avil_model.config import NetworkConfig, RetargetRecipe, TrainConfig
 from avil_model.evaluation.grid import GridSpec
 from avil_model.evaluation.rollout import RolloutConfig
 from avil_model.pipeline import cli
@@ -114,6 +114,12 @@ def test_the_cli_evaluates_a_part_of_the_grid_and_refuses_an_unknown_name(
     retargeted = cli.parse_config(["--retargets", "8"]).train
     assert retargeted.stage2_retargets == 8 and retargeted.stage1_epochs == 200
     assert retargeted.stage2_epochs == 22  # 200 / 9 epochs of 9 times the samples
+    recipe = RetargetRecipe()
+    assert retargeted.stage2_retarget_nearest_m == recipe.nearest_margin_m
+    assert retargeted.stage2_hold_kept_s == recipe.hold_kept_s
+    plain = cli.parse_config([]).train
+    assert plain.stage2_retargets == 0 and plain.stage2_retarget_nearest_m is None
+    assert plain.stage2_hold_kept_s is None and plain.stage2_epochs == 200
 
     for argv, message in (
         (["--bowl", "XX"], "XX"),
