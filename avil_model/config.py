@@ -157,6 +157,10 @@ class RetargetRecipe:
     nearest_margin_m: float = 0.05
     hold_kept_s: float = 0.5
 
+    def __post_init__(self) -> None:
+        if self.placements_per_demo < 1:
+            raise ValueError(f"placements_per_demo must be >= 1, got {self.placements_per_demo}")
+
     def applied_to(self, config: TrainConfig) -> TrainConfig:
         """`config` with this recipe's stage 2; its epochs divided by placements + 1, so
         stage 2 runs as many batches as on the recorded demos alone."""

@@ -7,6 +7,8 @@ import json
 from dataclasses import replace
 from pathlib import Path
 
+import pytest
+
 from avil_model.config import NetworkConfig, RetargetRecipe, TrainConfig
 from avil_model.evaluation.grid import GridSpec
 from avil_model.evaluation.rollout import RolloutConfig
@@ -120,6 +122,8 @@ def test_the_cli_evaluates_a_part_of_the_grid_and_refuses_an_unknown_name(
     plain = cli.parse_config([]).train
     assert plain.stage2_retargets == 0 and plain.stage2_retarget_nearest_m is None
     assert plain.stage2_hold_kept_s is None and plain.stage2_epochs == 200
+    with pytest.raises(ValueError, match="placements_per_demo must be >= 1, got 0"):
+        RetargetRecipe(0)
 
     for argv, message in (
         (["--bowl", "XX"], "XX"),
