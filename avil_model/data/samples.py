@@ -142,10 +142,16 @@ def build_split(
     normalization: JointNormalization,
     retargeted: list[RetargetedEpisode] | None = None,
     sample_ends: list[int] | None = None,
+    recorded_repeats: int = 1,
+    timelines: list[np.ndarray] | None = None,
 ) -> SplitSamples:
     """Concatenate the episodes' frames, then the retargeted episodes' joints, and index
     their samples; with `sample_ends` (one per episode, then per retargeted episode), no
-    sample starts at or after its trajectory's end frame (`avil_model.data.final_hold`)."""
+    sample starts at or after its trajectory's end frame (`avil_model.data.final_hold`).
+    Each recorded episode's samples are listed `recorded_repeats` times, a retargeted
+    one's once. With `timelines` (per trajectory, the frames it keeps in order:
+    `avil_model.data.pause_cut`), a sample's history and targets are the kept frames
+    before and after it; without, every frame."""
     k, m = network.history_steps, network.future_steps
     sample_frames, history, actions, labeled, masks, boxes = [], [], [], [], [], []
     image_starts = np.cumsum([0] + [len(episode) for episode in episodes])
@@ -159,14 +165,23 @@ def build_split(
     ends = [len(joints_rad) for joints_rad in trajectories] if sample_ends is None else sample_ends
     if len(ends) != len(trajectories):
         raise ValueError(f"{len(ends)} sample ends for {len(trajectories)} trajectories")
+    if timelines is None:
+        timelines = [np.arange(len(joints_rad)) for joints_rad in trajectories]
+    if len(timelines) != len(trajectories):
+        raise ValueError(f"{len(timelines)} timelines for {len(trajectories)} trajectories")
     offset = 0
-    for joints_rad, end in zip(trajectories, ends, strict=True):
-        frame_count = len(joints_rad)
-        for t in range(first_motion_frame(joints_rad), min(end, frame_count - m)):
-            sample_frames.append(offset + t)
-            history.append([offset + max(0, t - k + 1 + i) for i in range(k)])
-            actions.append([offset + t + 1 + i for i in range(m)])
-        offset += frame_count
+    for index, (joints_rad, end, timeline) in enumerate(
+        zip(trajectories, ends, timelines, strict=True)
+    ):
+        copies = recorded_repeats if index < len(episodes) else 1
+        start = first_motion_frame(joints_rad)
+        frames = offset + np.asarray(timeline)
+        for p, t in enumerate(timeline[: max(0, len(timeline) - m)]):
+            if start <= t < end:
+                sample_frames += [int(frames[p])] * copies
+                history += [[int(frames[max(0, p - k + 1 + i)]) for i in range(k)]] * copies
+                actions += [[int(frames[p + 1 + i]) for i in range(m)]] * copies
+        offset += len(joints_rad)
     for episode, start in zip(episodes, image_starts[:-1], strict=True):
         for index in sorted(episode.masks):
             labeled.append(start + index)
