@@ -99,9 +99,6 @@ class TrainConfig:
     # Each virtual bowl reached only from the demos whose bowl stood within this of the demo
     # bowl nearest it; None: from every demo.
     stage2_retarget_nearest_m: float | None = None
-    # Stage 2 sees each recorded demo's samples this many times per epoch, the retargeted
-    # ones once: the demos keep their weight however many virtual bowls stand beside them.
-    stage2_recorded_repeats: int = 1
     # Stage 2 trains on at most this much of each demo's final hold above the bowl
     # (avil_model.data.final_hold); None: all of it.
     stage2_hold_kept_s: float | None = None
@@ -133,10 +130,6 @@ class TrainConfig:
             raise ValueError("stage2_joint_noise_rad must be >= 0, stage2_correction_frames > 0")
         if self.stage2_retargets < 0:
             raise ValueError(f"stage2_retargets must be >= 0, got {self.stage2_retargets}")
-        if self.stage2_recorded_repeats < 1:
-            raise ValueError(
-                f"stage2_recorded_repeats must be >= 1, got {self.stage2_recorded_repeats}"
-            )
         if self.stage2_retarget_nearest_m is not None and self.stage2_retarget_nearest_m < 0.0:
             raise ValueError(
                 f"stage2_retarget_nearest_m must be >= 0, got {self.stage2_retarget_nearest_m}"

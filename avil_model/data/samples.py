@@ -142,14 +142,12 @@ def build_split(
     normalization: JointNormalization,
     retargeted: list[RetargetedEpisode] | None = None,
     sample_ends: list[int] | None = None,
-    recorded_repeats: int = 1,
     timelines: list[np.ndarray] | None = None,
 ) -> SplitSamples:
     """Concatenate the episodes' frames, then the retargeted episodes' joints, and index
     their samples; with `sample_ends` (one per episode, then per retargeted episode), no
     sample starts at or after its trajectory's end frame (`avil_model.data.final_hold`).
-    Each recorded episode's samples are listed `recorded_repeats` times, a retargeted
-    one's once. With `timelines` (per trajectory, the frames it keeps in order:
+    With `timelines` (per trajectory, the frames it keeps in order:
     `avil_model.data.pause_cut`), a sample's history and targets are the kept frames
     before and after it; without, every frame."""
     k, m = network.history_steps, network.future_steps
@@ -170,17 +168,14 @@ def build_split(
     if len(timelines) != len(trajectories):
         raise ValueError(f"{len(timelines)} timelines for {len(trajectories)} trajectories")
     offset = 0
-    for index, (joints_rad, end, timeline) in enumerate(
-        zip(trajectories, ends, timelines, strict=True)
-    ):
-        copies = recorded_repeats if index < len(episodes) else 1
-        start = first_motion_frame(joints_rad)
+    for joints_rad, end, timeline in zip(trajectories, ends, timelines, strict=True):
+        first_motion = first_motion_frame(joints_rad)
         frames = offset + np.asarray(timeline)
-        for p, t in enumerate(timeline[: max(0, len(timeline) - m)]):
-            if start <= t < end:
-                sample_frames += [int(frames[p])] * copies
-                history += [[int(frames[max(0, p - k + 1 + i)]) for i in range(k)]] * copies
-                actions += [[int(frames[p + 1 + i]) for i in range(m)]] * copies
+        for step, frame in enumerate(timeline[: max(0, len(timeline) - m)]):
+            if first_motion <= frame < end:
+                sample_frames.append(int(frames[step]))
+                history.append([int(frames[max(0, step - k + 1 + i)]) for i in range(k)])
+                actions.append([int(frames[step + 1 + i]) for i in range(m)])
         offset += len(joints_rad)
     for episode, start in zip(episodes, image_starts[:-1], strict=True):
         for index in sorted(episode.masks):

@@ -108,14 +108,6 @@ def parse_config(argv: Sequence[str] | None = None) -> TrainConfig:
         "the demo bowl nearest it; default: from every demo",
     )
     parser.add_argument(
-        "--stage2-recorded-repeats",
-        type=int,
-        default=defaults.stage2_recorded_repeats,
-        metavar="R",
-        help="stage 2 sees each recorded demo's samples R times per epoch and each retargeted "
-        "one's once, so the recorded demos keep their share beside many virtual bowls",
-    )
-    parser.add_argument(
         "--stage2-pause-speed-rad-s",
         type=float,
         default=defaults.stage2_pause_speed_rad_s,
@@ -224,7 +216,6 @@ def parse_config(argv: Sequence[str] | None = None) -> TrainConfig:
             stage2_retarget_radius_m=tuple(args.stage2_retarget_radius_m),
             stage2_retarget_bearing_deg=tuple(args.stage2_retarget_bearing_deg),
             stage2_retarget_nearest_m=args.stage2_retarget_nearest_m,
-            stage2_recorded_repeats=args.stage2_recorded_repeats,
             stage2_pause_speed_rad_s=args.stage2_pause_speed_rad_s,
             stage2_hold_kept_s=args.stage2_hold_kept_s,
             validation_fraction=args.validation_fraction,

@@ -111,7 +111,6 @@ class _Run:
             self.normalization,
             retargeted,
             _sample_ends(config, train_trajectories, self.camera),
-            recorded_repeats=config.stage2_recorded_repeats,
             timelines=_timelines(config, train_trajectories, self.camera),
         )
         self._trained_conditions = conditions_of(

@@ -232,30 +232,6 @@ def test_a_split_takes_retargeted_frames_centroids_from_their_source_images(demo
         np.testing.assert_array_equal(split.retarget_rows[rows], row)
 
 
-def test_recorded_repeats_list_the_recorded_samples_again_and_the_retargets_once(demo):
-    episode, _ = demo
-    retargeted = [placed(episode, 0, (0.5, 0.5), (0.3, 0.6))]
-    network = NetworkConfig()
-    normalization = JointNormalization.fit([episode.joints_rad])
-    once = build_split([episode], network, normalization, retargeted)
-    thrice = build_split([episode], network, normalization, retargeted, recorded_repeats=3)
-    frames = len(episode)
-    recorded = once.sample_frames < frames
-
-    assert recorded.any() and (~recorded).any()
-    assert torch.equal(
-        torch.sort(thrice.sample_frames[thrice.sample_frames < frames]).values,
-        torch.sort(once.sample_frames[recorded].repeat(3)).values,
-    )
-    assert torch.equal(
-        thrice.sample_frames[thrice.sample_frames >= frames], once.sample_frames[~recorded]
-    )
-    rows = thrice.sample_frames == once.sample_frames[0]
-    assert int(rows.sum()) == 3
-    assert (thrice.history_frames[rows] == once.history_frames[0]).all()
-    assert (thrice.action_frames[rows] == once.action_frames[0]).all()
-
-
 def test_the_anchor_moves_a_retarget_to_where_f1_saw_a_recorded_bowl_there(demo):
     episode, _ = demo
     frames = len(episode)
@@ -293,10 +269,6 @@ def test_avil_train_refuses_a_negative_count_and_a_region_out_of_reach_in_one_li
         cli.parse_config([*command, "--stage2-retargets", "-1"])
     assert exit_info.value.code == 2
     assert "stage2_retargets must be >= 0" in capsys.readouterr().err
-    with pytest.raises(SystemExit) as exit_info:
-        cli.parse_config([*command, "--stage2-recorded-repeats", "0"])
-    assert exit_info.value.code == 2
-    assert "stage2_recorded_repeats must be >= 1" in capsys.readouterr().err
 
     far = ["--stage2-retargets", "2", "--stage2-retarget-radius-m", "0.5", "0.9"]
     assert cli.main([*command, *far]) == 2
