@@ -102,9 +102,6 @@ class TrainConfig:
     # Stage 2 trains on at most this much of each demo's final hold above the bowl
     # (avil_model.data.final_hold); None: all of it.
     stage2_hold_kept_s: float | None = None
-    # Stage 2 leaves out the frames between a trajectory's first and last motion where no
-    # joint moves this fast, a teleoperator's pauses (avil_model.data.pause_cut); None: none.
-    stage2_pause_speed_rad_s: float | None = None
     validation_fraction: float = 0.2  # of the episodes, never of the frames
     verified_only: bool = False  # train stage 1 on verified labels only
     augment: bool = True  # stage 1: images zoomed about the bowl, bowl painted, recoloured
@@ -133,10 +130,6 @@ class TrainConfig:
         if self.stage2_retarget_nearest_m is not None and self.stage2_retarget_nearest_m < 0.0:
             raise ValueError(
                 f"stage2_retarget_nearest_m must be >= 0, got {self.stage2_retarget_nearest_m}"
-            )
-        if self.stage2_pause_speed_rad_s is not None and self.stage2_pause_speed_rad_s <= 0.0:
-            raise ValueError(
-                f"stage2_pause_speed_rad_s must be > 0, got {self.stage2_pause_speed_rad_s}"
             )
         if self.stage2_hold_kept_s is not None and self.stage2_hold_kept_s < 0.0:
             raise ValueError(f"stage2_hold_kept_s must be >= 0, got {self.stage2_hold_kept_s}")

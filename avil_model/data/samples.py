@@ -142,14 +142,10 @@ def build_split(
     normalization: JointNormalization,
     retargeted: list[RetargetedEpisode] | None = None,
     sample_ends: list[int] | None = None,
-    timelines: list[np.ndarray] | None = None,
 ) -> SplitSamples:
     """Concatenate the episodes' frames, then the retargeted episodes' joints, and index
     their samples; with `sample_ends` (one per episode, then per retargeted episode), no
-    sample starts at or after its trajectory's end frame (`avil_model.data.final_hold`).
-    With `timelines` (per trajectory, the frames it keeps in order:
-    `avil_model.data.pause_cut`), a sample's history and targets are the kept frames
-    before and after it; without, every frame."""
+    sample starts at or after its trajectory's end frame (`avil_model.data.final_hold`)."""
     k, m = network.history_steps, network.future_steps
     sample_frames, history, actions, labeled, masks, boxes = [], [], [], [], [], []
     image_starts = np.cumsum([0] + [len(episode) for episode in episodes])
@@ -163,20 +159,14 @@ def build_split(
     ends = [len(joints_rad) for joints_rad in trajectories] if sample_ends is None else sample_ends
     if len(ends) != len(trajectories):
         raise ValueError(f"{len(ends)} sample ends for {len(trajectories)} trajectories")
-    if timelines is None:
-        timelines = [np.arange(len(joints_rad)) for joints_rad in trajectories]
-    if len(timelines) != len(trajectories):
-        raise ValueError(f"{len(timelines)} timelines for {len(trajectories)} trajectories")
     offset = 0
-    for joints_rad, end, timeline in zip(trajectories, ends, timelines, strict=True):
-        first_motion = first_motion_frame(joints_rad)
-        frames = offset + np.asarray(timeline)
-        for step, frame in enumerate(timeline[: max(0, len(timeline) - m)]):
-            if first_motion <= frame < end:
-                sample_frames.append(int(frames[step]))
-                history.append([int(frames[max(0, step - k + 1 + i)]) for i in range(k)])
-                actions.append([int(frames[step + 1 + i]) for i in range(m)])
-        offset += len(joints_rad)
+    for joints_rad, end in zip(trajectories, ends, strict=True):
+        frame_count = len(joints_rad)
+        for t in range(first_motion_frame(joints_rad), min(end, frame_count - m)):
+            sample_frames.append(offset + t)
+            history.append([offset + max(0, t - k + 1 + i) for i in range(k)])
+            actions.append([offset + t + 1 + i for i in range(m)])
+        offset += frame_count
     for episode, start in zip(episodes, image_starts[:-1], strict=True):
         for index in sorted(episode.masks):
             labeled.append(start + index)

@@ -108,15 +108,6 @@ def parse_config(argv: Sequence[str] | None = None) -> TrainConfig:
         "the demo bowl nearest it; default: from every demo",
     )
     parser.add_argument(
-        "--stage2-pause-speed-rad-s",
-        type=float,
-        default=defaults.stage2_pause_speed_rad_s,
-        metavar="V",
-        help="leave out of stage 2 the frames between a demo's first and last motion where no "
-        "joint moves faster than V rad/s (a teleoperator's pauses between moves, which teach "
-        "the policy to stop there); default: keep every frame",
-    )
-    parser.add_argument(
         "--stage2-hold-kept-s",
         type=float,
         default=defaults.stage2_hold_kept_s,
@@ -216,7 +207,6 @@ def parse_config(argv: Sequence[str] | None = None) -> TrainConfig:
             stage2_retarget_radius_m=tuple(args.stage2_retarget_radius_m),
             stage2_retarget_bearing_deg=tuple(args.stage2_retarget_bearing_deg),
             stage2_retarget_nearest_m=args.stage2_retarget_nearest_m,
-            stage2_pause_speed_rad_s=args.stage2_pause_speed_rad_s,
             stage2_hold_kept_s=args.stage2_hold_kept_s,
             validation_fraction=args.validation_fraction,
             verified_only=args.verified_only,

@@ -31,7 +31,6 @@ from avil_model.checkpoint import (
 from avil_model.config import TrainConfig
 from avil_model.data.episodes import Episode, LabelSource, labeler_source, load_episodes
 from avil_model.data.final_hold import sample_end_frames
-from avil_model.data.pause_cut import paced_frames
 from avil_model.data.retarget import RetargetConfig, retarget_episodes
 from avil_model.data.samples import (
     JointNormalization,
@@ -111,18 +110,17 @@ class _Run:
             self.normalization,
             retargeted,
             _sample_ends(config, train_trajectories, self.camera),
-            timelines=_timelines(config, train_trajectories, self.camera),
         )
         self._trained_conditions = conditions_of(
             [episode.scene_config for episode in train_episodes]
         )
-        validation_trajectories = [episode.joints_rad for episode in validation_episodes]
         self.validation = build_split(
             validation_episodes,
             config.network,
             self.normalization,
-            sample_ends=_sample_ends(config, validation_trajectories, self.camera),
-            timelines=_timelines(config, validation_trajectories, self.camera),
+            sample_ends=_sample_ends(
+                config, [episode.joints_rad for episode in validation_episodes], self.camera
+            ),
         )
         torch.manual_seed(config.seed)
         self.model = AvilNetwork(
@@ -353,17 +351,6 @@ def _sample_ends(
         return None
     kept_frames = round(config.stage2_hold_kept_s * camera.camera_hz)
     return sample_end_frames(trajectories_rad, SpoonIK(), kept_frames)
-
-
-def _timelines(
-    config: TrainConfig, trajectories_rad: list[np.ndarray], camera: TrainingCamera
-) -> list[np.ndarray] | None:
-    """The frames each trajectory keeps in stage 2, its pauses slower than
-    `config.stage2_pause_speed_rad_s` left out; None to keep every frame."""
-    if config.stage2_pause_speed_rad_s is None:
-        return None
-    min_step_rad = config.stage2_pause_speed_rad_s / camera.camera_hz
-    return [paced_frames(joints_rad, min_step_rad) for joints_rad in trajectories_rad]
 
 
 def _retarget_region(config: TrainConfig) -> TableRegion:
