@@ -2,13 +2,14 @@
 
     .venv/bin/python bench/bench_teleop_latency.py [--drags 4]
 
-Opens the page in headless Debian chromium (SwiftShader WebGL) on the default scene and
+Opens the page in headless Debian chromium (WebGL on the CPU: Mesa's llvmpipe, else
+SwiftShader; `collector.page_operator.chromium`) on the default scene and
 drags the red move arrow (the table's x axis) back and forth with the mouse. For every
 handle update the server takes two spans from the moment the update was received (viser's
 callback): until the joint targets it produced were applied to the physics, and until the
 arm's new pose was sent to the page (pose updates go out at 30 Hz, so this includes waiting
-for the next one). The browser's own frame time (seconds per frame on SwiftShader) is not
-part of it.
+for the next one). The browser's own frame time (a fraction of a second drawn on the CPU) is
+not part of it.
 """
 
 from __future__ import annotations

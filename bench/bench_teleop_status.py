@@ -2,16 +2,16 @@
 
     .venv/bin/python bench/bench_teleop_status.py [--cycles 5] [--full-detail]
 
-Opens the page in headless Debian chromium (SwiftShader WebGL, 1000 × 640 unless
-`--viewport` says) on the default scene and goes through one episode per cycle with the
-keys the page lists: R (start), 9 (jog up: the spoon moves, so the episode begins), R
-(stop), 1 (score override), X (discard). For each press it times, from just before the key
-goes down, until the page's status shows what the action did ("waiting for the spoon to
-move", "Episode: recording", "Stopped: automatic score", "override 1", "Discarded."),
-polling the page's text every 10 ms. The server sends the status in the tick the action is
-applied; viser's page applies incoming messages once per drawn frame, so the page's frame
-rate, printed too, bounds it. Prints p50 / p95 per action, then over all actions last
-(goal: within 0.5 s).
+Opens the page in headless Debian chromium (WebGL on the CPU: Mesa's llvmpipe, else
+SwiftShader; 1000 × 640 unless `--viewport` says) on the default scene and goes through one
+episode per cycle with the keys the page lists: R (start), 9 (jog up: the spoon moves, so
+the episode begins), R (stop), 1 (score override), X (discard). For each press it times,
+from just before the key goes down, until the page's status shows what the action did
+("waiting for the spoon to move", "Episode: recording", "Stopped: automatic score",
+"override 1", "Discarded."), polling the page's text every 10 ms. The server sends the
+status in the tick the action is applied; viser's page applies incoming messages once per
+drawn frame, so the page's frame rate, printed too, bounds it. Prints p50 / p95 per action,
+then over all actions last (goal: within 0.5 s).
 """
 
 from __future__ import annotations

@@ -58,8 +58,8 @@ def running_teleop_server(folder: Path) -> Iterator[TeleopServer]:
 
 @contextmanager
 def chromium_page(viewport: dict[str, int]) -> Iterator[Page]:
-    """A page of a fresh headless chromium profile (`collector.page_operator.chromium`: flags
-    for SwiftShader)."""
+    """A page of a fresh headless chromium profile (`collector.page_operator.chromium`: its
+    flags, WebGL drawn by Mesa's llvmpipe or SwiftShader)."""
     with (
         tempfile.TemporaryDirectory() as profile,
         chromium_context(Path(profile), viewport) as context,

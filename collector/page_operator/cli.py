@@ -26,7 +26,7 @@ from collector.sim.scene_config import SceneConfig
 from collector.teleop.server import TeleopServer, TeleopServerConfig
 from collector.teleop.session import SessionConfig
 
-VIEWPORT = {"width": 480, "height": 320}  # small: SwiftShader draws the 3D view on the CPU
+VIEWPORT = {"width": 480, "height": 320}  # small: the 3D view is drawn on the CPU
 
 
 @dataclass(frozen=True)

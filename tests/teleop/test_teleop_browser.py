@@ -1,7 +1,7 @@
 """End to end in a real headless Chromium: drag the gizmo, record from the page, check the file.
 
-SwiftShader WebGL draws a frame every few hundred milliseconds and every mouse event waits
-for one, so the drag uses few events and every wait polls the server for its condition.
+WebGL drawn on the CPU takes up to a few hundred milliseconds a frame and every mouse event
+waits for one, so the drag uses few events and every wait polls the server for its condition.
 """
 
 from __future__ import annotations
@@ -15,6 +15,7 @@ from playwright.sync_api import FloatRect, Locator, Page
 
 from collector.recording.reader import open_recording
 from collector.recording.verify import verify_recording
+from collector.teleop.limits import WorkspaceLimits
 from collector.teleop.server import TeleopServer
 from collector.teleop.session import EpisodeState
 from tests.teleop_browser_helpers import (
@@ -60,7 +61,9 @@ def test_drag_and_record_from_the_page(server: TeleopServer, page: Page) -> None
     report = verify_recording(path)
     assert report.ok, report.problems
     with open_recording(path) as recording:
-        assert len(recording) >= 30
+        # At least the frames of the motion: the goal moves no faster than the speed limit.
+        travel_s = np.linalg.norm(moved_m) / WorkspaceLimits().max_speed_m_s
+        assert len(recording) >= travel_s * recording.camera_hz
         tip_start_m = np.array(recording.tip_pose(0).position_m)
         tip_end_m = np.array(recording.tip_pose(len(recording) - 1).position_m)
         joints_moved_rad = np.abs(recording.joints(len(recording) - 1) - recording.joints(0))

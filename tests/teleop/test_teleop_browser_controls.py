@@ -52,7 +52,8 @@ def test_jog_keys_move_the_cup_as_the_page_lists_them(server: TeleopServer, page
         page.keyboard.press(Jog.TIP_DOWN.hotkey)
     refusal = page.get_by_text("Jog refused (tilt: tip down (dig in)): tilted past 75° tip down")
     refusal.wait_for(timeout=30_000)
-    pitch_rad = cup_angles(server.session.controller.goal_pose[1]).pitch_rad
+    # Where the accepted steps end: the arm may still be going through the queued ones.
+    pitch_rad = cup_angles(server.session.controller.queued_pose[1]).pitch_rad
     assert pitch_rad == pytest.approx(start_pitch_rad + allowed * DEFAULT_JOG_STEP.angle_rad)
 
     heading_rad = cup_angles(server.session.controller.goal_pose[1]).heading_rad

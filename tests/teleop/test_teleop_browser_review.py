@@ -22,7 +22,7 @@ from tests.teleop_browser_helpers import (
 )
 
 VIEWPORT = {"width": 1000, "height": 800}
-PAGE_TIMEOUT_MS = 60_000  # SwiftShader on a busy machine draws a frame every few 100 ms
+PAGE_TIMEOUT_MS = 60_000  # WebGL on the CPU of a busy machine: a frame every few 100 ms
 TRIMMED_START_FRAME = 3
 
 
