@@ -8,10 +8,12 @@ episode per cycle with the keys the page lists: R (start), 9 (jog up: the spoon 
 the episode begins), R (stop), 1 (score override), X (discard). For each press it times,
 from just before the key goes down, until the page's status shows what the action did
 ("waiting for the spoon to move", "Episode: recording", "Stopped: automatic score",
-"override 1", "Discarded."), polling the page's text every 10 ms. The server sends the
-status in the tick the action is applied; viser's page applies incoming messages once per
-drawn frame, so the page's frame rate, printed too, bounds it. Prints p50 / p95 per action,
-then over all actions last (goal: within 0.5 s).
+"override 1", "Discarded."), polling the page's text every 10 ms, and until it first shows
+the action at all (the start shows "starting: resetting the scene" while the scene resets;
+the others show their result at once). The server sends the status in the tick the action
+is applied; viser's page applies incoming messages once per drawn frame, so the page's
+frame rate, printed too, bounds it. Prints p50 / p95 per action, over all actions to the
+result, then to the first status showing the action last (goal: within 0.5 s).
 """
 
 from __future__ import annotations
@@ -33,15 +35,17 @@ from collector.teleop.session import SessionConfig
 from collector.teleop.view import FULL_DETAIL, ViewDetail
 from tests.teleop_browser_helpers import chromium_page, open_teleop_page
 
-# (key, what the status shows once the action is applied)
+# (key, what the status shows once the action is applied, what it shows while a slow action
+# runs: the start resets the scene first)
 CYCLE = (
-    ("r", "waiting for the spoon to move"),
-    ("9", "Episode: recording"),
-    ("r", "Stopped: automatic score"),
-    ("1", "override 1"),
-    ("x", "Discarded."),
+    ("r", "waiting for the spoon to move", "starting: resetting the scene"),
+    ("9", "Episode: recording", None),
+    ("r", "Stopped: automatic score", None),
+    ("1", "override 1", None),
+    ("x", "Discarded.", None),
 )
-_SHOWN = "text => [...document.querySelectorAll('p')].some(p => p.textContent.includes(text))"
+_SHOWN = """texts => [...document.querySelectorAll('p')].some(
+    p => texts.some(text => p.textContent.includes(text)))"""
 _FRAME_RATE = """seconds => new Promise(resolve => {
     let frames = 0; const start = performance.now();
     const count = now => { frames += 1;
@@ -74,7 +78,8 @@ def main() -> None:
         help="draw the page as `avil-collect --full-detail` does (default: the lighter page)",
     )
     arguments = parser.parse_args()
-    latencies_s: dict[str, list[float]] = {shown: [] for _key, shown in CYCLE}
+    latencies_s: dict[str, list[float]] = {shown: [] for _key, shown, _pending in CYCLE}
+    first_s: list[float] = []  # until the status first shows the action: pending or done
     with tempfile.TemporaryDirectory() as folder:
         config = TeleopServerConfig(
             session=SessionConfig(folder=Path(folder)),
@@ -90,10 +95,13 @@ def main() -> None:
                 open_teleop_page(page, server)
                 frames_per_s = page.evaluate(_FRAME_RATE, 3.0)
                 for _cycle in range(arguments.cycles):
-                    for key, shown in CYCLE:
+                    for key, shown, pending in CYCLE:
                         pressed_s = time.perf_counter()
                         page.keyboard.press(key)
-                        page.wait_for_function(_SHOWN, arg=shown, polling=10, timeout=60_000)
+                        texts = [shown] if pending is None else [pending, shown]
+                        page.wait_for_function(_SHOWN, arg=texts, polling=10, timeout=60_000)
+                        first_s.append(time.perf_counter() - pressed_s)
+                        page.wait_for_function(_SHOWN, arg=[shown], polling=10, timeout=60_000)
                         latencies_s[shown].append(time.perf_counter() - pressed_s)
                     page.wait_for_timeout(500)
         finally:
@@ -105,8 +113,14 @@ def main() -> None:
     every = 1e3 * np.concatenate([np.array(values) for values in latencies_s.values()])
     p50, p95 = np.percentile(every, [50, 95])
     print(
-        f"action to status shown on the page ({every.size} actions): "
+        f"action to its result shown on the page ({every.size} actions): "
         f"p50 {p50:.0f} ms, p95 {p95:.0f} ms, max {every.max():.0f} ms"
+    )
+    first = 1e3 * np.array(first_s)
+    p50, p95 = np.percentile(first, [50, 95])
+    print(
+        f"action to status shown on the page, pending or done ({first.size} actions): "
+        f"p50 {p50:.0f} ms, p95 {p95:.0f} ms, max {first.max():.0f} ms"
     )
 
 
