@@ -5,7 +5,7 @@ Playwright's own browser download fails offline, so it drives the Debian `chromi
 package with flags that keep it off the network. Without a GPU the page's WebGL is drawn on
 the CPU: by Mesa's llvmpipe through ANGLE's EGL backend where Mesa's EGL is installed (it
 is wherever MuJoCo renders offscreen with EGL), otherwise by Chromium's own SwiftShader.
-llvmpipe draws the teleop page two to four times as fast as SwiftShader on two cores.
+On two cores llvmpipe draws the teleop page about twice as fast as SwiftShader.
 A missing browser is an error, never a skip: `./dev test` installs it.
 """
 
