@@ -15,7 +15,6 @@ from playwright.sync_api import FloatRect, Locator, Page
 
 from collector.recording.reader import open_recording
 from collector.recording.verify import verify_recording
-from collector.teleop.limits import WorkspaceLimits
 from collector.teleop.server import TeleopServer
 from collector.teleop.session import EpisodeState
 from tests.teleop_browser_helpers import (
@@ -62,7 +61,7 @@ def test_drag_and_record_from_the_page(server: TeleopServer, page: Page) -> None
     assert report.ok, report.problems
     with open_recording(path) as recording:
         # At least the frames of the motion: the goal moves no faster than the speed limit.
-        travel_s = np.linalg.norm(moved_m) / WorkspaceLimits().max_speed_m_s
+        travel_s = np.linalg.norm(moved_m) / server.session.controller.limits.max_speed_m_s
         assert len(recording) >= travel_s * recording.camera_hz
         tip_start_m = np.array(recording.tip_pose(0).position_m)
         tip_end_m = np.array(recording.tip_pose(len(recording) - 1).position_m)
