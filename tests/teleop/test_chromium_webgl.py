@@ -2,12 +2,11 @@
 
 from __future__ import annotations
 
-import ctypes.util
 from pathlib import Path
 
 import pytest
 
-from collector.page_operator.chromium import chromium_context
+from collector.page_operator.chromium import MESA_WEBGL_ARGS, chromium_context, webgl_args
 
 _RENDERER = """() => {
     const gl = document.createElement('canvas').getContext('webgl2');
@@ -23,5 +22,5 @@ def test_webgl_is_drawn_by_mesa_where_its_egl_is_installed(tmp_path: Path) -> No
         page = context.new_page()
         page.set_content("<p>WebGL</p>")
         renderer = page.evaluate(_RENDERER)
-    expected = "llvmpipe" if ctypes.util.find_library("EGL_mesa") else "SwiftShader"
+    expected = "llvmpipe" if webgl_args() == MESA_WEBGL_ARGS else "SwiftShader"
     assert expected in renderer, renderer
