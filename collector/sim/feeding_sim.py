@@ -22,6 +22,7 @@ from collector.sim.robot import START_QPOS_RAD
 from collector.sim.scene import Scene
 
 SETTLE_S = 0.8  # food falls into a heap before an episode starts
+_FULL_STATE = mujoco.mjtState.mjSTATE_INTEGRATION  # all that the next step depends on
 
 
 class FeedingSim:
@@ -34,6 +35,7 @@ class FeedingSim:
         self._target_rad = START_QPOS_RAD.copy()
         self._ticks = 0
         self.bonds = FoodBonds(scene.model, scene.food)
+        self._settled_states: dict[tuple[bytes, float], np.ndarray] = {}
         gains = self.model.actuator_gainprm[scene.actuator_ids, 0]
         self._lead_s = -self.model.actuator_biasprm[scene.actuator_ids, 2] / gains  # kv / kp
         self.reset(settle_s=settle_s)
@@ -53,16 +55,29 @@ class FeedingSim:
 
     def reset(self, qpos_rad: np.ndarray | None = None, settle_s: float = SETTLE_S) -> None:
         """Put the arm at `qpos_rad` (default: the start pose), food back in the bowl, let the
-        food settle for `settle_s` with the arm held still, then bond a cohesive food."""
+        food settle for `settle_s` with the arm held still, then bond a cohesive food.
+
+        The settling is deterministic, so its end state is kept per start pose and settling
+        time: a second reset restores it instead of simulating the fall again, and the
+        scene goes on exactly as after the first (the teleop page's R waits for no physics).
+        """
         scene = self.scene
         mujoco.mj_resetData(self.model, self.data)
         start = START_QPOS_RAD if qpos_rad is None else np.asarray(qpos_rad, dtype=float)
         self.data.qpos[scene.joint_qpos_adr] = start
         self.data.ctrl[scene.actuator_ids] = start
         self._target_rad = start.copy()
-        mujoco.mj_forward(self.model, self.data)
-        for _ in range(round(settle_s / self.model.opt.timestep)):
-            mujoco.mj_step(self.model, self.data)
+        key = (start.tobytes(), settle_s)
+        settled = self._settled_states.get(key)
+        if settled is None:
+            mujoco.mj_forward(self.model, self.data)
+            for _ in range(round(settle_s / self.model.opt.timestep)):
+                mujoco.mj_step(self.model, self.data)
+            settled = np.empty(mujoco.mj_stateSize(self.model, _FULL_STATE))
+            mujoco.mj_getState(self.model, self.data, settled, _FULL_STATE)
+            self._settled_states[key] = settled
+        else:
+            mujoco.mj_setState(self.model, self.data, settled, _FULL_STATE)
         mujoco.mj_forward(self.model, self.data)
         self.bonds.form(self.data)
         self.data.time = 0.0
