@@ -86,6 +86,12 @@ def config_from_arguments(arguments: argparse.Namespace) -> TeleopServerConfig:
             )
     if not 0 < arguments.port < 65536:
         raise ValueError(f"--port {arguments.port}: not a TCP port")
+    for option, seconds in (
+        ("--lead-in-s", arguments.lead_in_s),
+        ("--tail-kept-s", arguments.tail_kept_s),
+    ):
+        if not seconds >= 0:  # NaN too
+            raise ValueError(f"{option} {seconds:g}: must be a number of seconds >= 0")
     scene = SceneConfig(
         bowl=arguments.bowl,
         food=arguments.food,
@@ -96,7 +102,12 @@ def config_from_arguments(arguments: argparse.Namespace) -> TeleopServerConfig:
         conditions=conditions_from_file(arguments.conditions),
     )
     return TeleopServerConfig(
-        session=SessionConfig(folder=arguments.folder, operator=arguments.operator),
+        session=SessionConfig(
+            folder=arguments.folder,
+            operator=arguments.operator,
+            lead_in_s=arguments.lead_in_s,
+            tail_kept_s=arguments.tail_kept_s,
+        ),
         scene=scene,
         host=arguments.host,
         port=arguments.port,
@@ -144,6 +155,20 @@ def _parser() -> argparse.ArgumentParser:
         "--operator",
         default="operator",
         help="your name, written into each recording (default: %(default)s)",
+    )
+    parser.add_argument(
+        "--lead-in-s",
+        type=float,
+        default=SessionConfig.lead_in_s,
+        help="seconds of the still arm kept before the spoon first moves: an episode's first "
+        "frame (default: %(default)s)",
+    )
+    parser.add_argument(
+        "--tail-kept-s",
+        type=float,
+        default=SessionConfig.tail_kept_s,
+        help="seconds of the idle tail after the arm's last motion that the review's default "
+        "trim keeps (default: %(default)s)",
     )
     parser.add_argument(
         "--sim-speed",

@@ -242,6 +242,23 @@ def test_cli_refuses_a_simulation_speed_out_of_range(capsys: pytest.CaptureFixtu
         assert error == f"avil-collect: error: --sim-speed must be in (0, 1]; got {speed}\n"
 
 
+def test_cli_sets_the_lead_in_and_the_kept_tail(
+    tmp_path: Path, capsys: pytest.CaptureFixture
+) -> None:
+    default = parse_config([str(tmp_path)]).session
+    assert default.lead_in_s == default.tail_kept_s == contract.STILL_START_S
+    session = parse_config([str(tmp_path), "--lead-in-s", "0.25", "--tail-kept-s", "1.5"]).session
+    assert (session.lead_in_s, session.tail_kept_s) == (0.25, 1.5)
+    for option in ("--lead-in-s", "--tail-kept-s"):
+        for seconds in ("-1", "nan"):
+            assert main([str(tmp_path), option, seconds]) == 2
+            error = capsys.readouterr().err
+            assert (
+                error
+                == f"avil-collect: error: {option} {seconds}: must be a number of seconds >= 0\n"
+            )
+
+
 def test_cli_full_detail_draws_the_meshes_as_loaded(tmp_path: Path) -> None:
     light = parse_config([str(tmp_path)])
     full = parse_config([str(tmp_path), "--full-detail"])
