@@ -1,7 +1,7 @@
 """The Playwright operator records a demonstration through the real page (real server, real
 headless Chromium, real physics), keyboard only: the saved file passes verify, starts
-just before the spoon first moves, took no more key sequences than the goal, and keeps
-moving (the page goes through the queued presses without stopping)."""
+just before the spoon first moves, took no more key sequences than the goal, keeps moving
+(the page goes through the queued presses without stopping) and scooped."""
 
 from __future__ import annotations
 
@@ -24,8 +24,7 @@ MAX_STILL_SHARE = 0.35
 
 @pytest.mark.browser
 def test_the_operator_records_a_trimmed_scoop_through_the_page(tmp_path: Path) -> None:
-    # Faster than the operator's default slow motion: the test checks the path through the
-    # page, not the demo's pace.
+    # A small heap (30 pieces) for a faster physics; the scoop still has to carry one.
     config = PageRecordingConfig(
         tmp_path, episodes=1, positions=("P1",), food_pieces=30, sim_speed=0.25
     )
@@ -40,3 +39,4 @@ def test_the_operator_records_a_trimmed_scoop_through_the_page(tmp_path: Path) -
     assert still_share(joints_rad) < MAX_STILL_SHARE
     assert demo.actions <= ACTION_GOAL
     assert not demo.refused
+    assert demo.auto_score >= 0.7

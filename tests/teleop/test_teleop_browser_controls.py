@@ -1,6 +1,7 @@
 """The teaching controls in a real headless Chromium: the legend and the key list are on the
 page, a jog key moves the physical cup one step the way the list says, a jog past a limit is
-refused on the page, and with the view locked a drag off the handles leaves the view still.
+refused on the page, the tilt arc tips the cup, a drag that would flip the arm is held and
+the page says so, and with the view locked a drag off the handles leaves the view still.
 """
 
 from __future__ import annotations
@@ -13,9 +14,14 @@ from collector.sim.cup_frame import cup_angles
 from collector.teleop.jog import DEFAULT_JOG_STEP, Jog
 from collector.teleop.server import TeleopServer
 from tests.teleop_browser_helpers import (
+    drag_move_arrow,
+    drag_tilt_arc,
     open_teleop_page,
     wait_for,
 )
+
+TILT_RAD = 0.25  # the tilt arc's drag, tip down
+BEHIND_THE_ROBOT_M = -1.0  # along the green arrow (+y): from in front of the robot to behind it
 
 
 def physical_cup_m(server: TeleopServer) -> np.ndarray:
@@ -60,6 +66,25 @@ def test_jog_keys_move_the_cup_as_the_page_lists_them(server: TeleopServer, page
     page.keyboard.press(Jog.TURN_LEFT.hotkey)  # turning is off by default
     page.get_by_text("turning is off: tick “Allow turning (yaw)”").wait_for(timeout=30_000)
     assert cup_angles(server.session.controller.goal_pose[1]).heading_rad == heading_rad
+
+
+@pytest.mark.browser
+def test_the_tilt_arc_tips_the_cup_and_a_drag_behind_the_robot_is_held_on_the_page(
+    server: TeleopServer, page: Page
+) -> None:
+    open_teleop_page(page, server)
+    controller = server.session.controller
+    start = cup_angles(controller.goal_pose[1])
+    drag_tilt_arc(page, server, TILT_RAD)
+    wait_for(lambda: server.latency.drag_count >= 3, "tilt updates from the mouse")
+    tilted = cup_angles(controller.goal_pose[1])
+    assert 0.5 * TILT_RAD < tilted.pitch_rad - start.pitch_rad < 1.5 * TILT_RAD
+    assert abs(tilted.heading_rad - start.heading_rad) < 0.02  # the tilt alone
+    wait_for(lambda: arm_still(server), "the arm to reach the tilt")
+
+    drag_move_arrow(page, server, 1, BEHIND_THE_ROBOT_M)
+    page.get_by_text("Held at the nearest reachable pose").wait_for(timeout=30_000)
+    assert controller.hold_reason is not None
 
 
 @pytest.mark.browser

@@ -148,6 +148,16 @@ def test_hiding_the_bowl_while_recording_warns_then_and_in_review(
     session.controller.set_joint_goal(np.array(WRIST_IN_FRONT_OF_THE_BOWL_RAD))
     idle_ticks(session, 90)
     assert WarningKind.BOWL_HIDDEN in [warning.kind for warning in session.active_warnings]
+    status = status_markdown(
+        session.state.value,
+        session.recording_s,
+        session.frames_written,
+        1.0,
+        None,
+        "",
+        warnings=tuple(session.active_warnings),
+    )
+    assert f"⚠️ **{WarningKind.BOWL_HIDDEN.value}**: " in status
     session.stop()
     assert session.active_warnings == []
     [hidden] = [w for w in session.review.warnings if w.warning.kind is WarningKind.BOWL_HIDDEN]
