@@ -5,18 +5,17 @@
 Opens the page in headless Debian chromium (WebGL on the CPU: Mesa's llvmpipe, else
 SwiftShader; 1000 × 640 unless `--viewport` says) on the default scene and goes through one
 episode per cycle with the keys the page lists: R (start), 9 (jog up: the spoon moves, so
-the episode begins; 1 s recorded after it, so the episode can be saved), R (stop), 1
-(score override), then X (discard) in odd cycles and K (save) and N (reset the scene) in
-even ones. For each press it times, from just before the
-key goes down, until the page's status shows what the action did ("waiting for the spoon
-to move", "Episode: recording", "Stopped: automatic score", "override 1", "Discarded.",
-"Saved", "Scene reset."), polling the page's text every 10 ms, and until it first shows
-the action at all (the start and the reset show "resetting the scene" while the scene
-resets, the save "saving"; the others show their result at once). The server sends the
-status in the tick the action is applied; viser's page applies incoming messages once per
-drawn frame, so the page's frame rate, printed too, bounds it. Prints p50 / p95 per action,
-over all actions to the result, then to the first status showing the action last (goal:
-within 0.5 s).
+the episode begins; 1 s recorded after it, so the episode can be saved), R (stop), 1 (score
+override), then X (discard) in odd cycles and K (save) and N (reset the scene) in even
+ones. For each press it times, from just before the key goes down, until the page's status
+shows what the action did ("waiting for the spoon to move", "Episode: recording", "Stopped:
+automatic score", "override 1", "Discarded.", "Saved", "Scene reset."), polling the page's
+text every 10 ms, and until it first shows the action at all (the start and the reset show
+"resetting the scene" while the scene resets, the save "saving"; the others show their
+result at once). The server sends the status in the tick the action is applied; viser's
+page applies incoming messages once per drawn frame, so the page's frame rate, printed too,
+bounds it. Prints p50 / p95 per action, over all actions to the result, then to the first
+status showing the action last (goal: within 0.5 s).
 """
 
 from __future__ import annotations
