@@ -42,8 +42,8 @@ class RecorderConfig:
     lead_in_s: float | None = None
 
     def __post_init__(self) -> None:
-        if self.lead_in_s is not None and self.lead_in_s < 0:
-            raise ValueError(f"lead_in_s must be >= 0, got {self.lead_in_s:g}")
+        if self.lead_in_s is not None and not self.lead_in_s >= 0:  # NaN too
+            raise ValueError(f"lead_in_s {self.lead_in_s:g}: must be a number of seconds >= 0")
 
 
 class EpisodeRecorder:

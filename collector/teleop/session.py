@@ -64,8 +64,10 @@ class SessionConfig:
     warnings: WarningThresholds = field(default_factory=WarningThresholds)
 
     def __post_init__(self) -> None:
-        if self.lead_in_s < 0 or self.tail_kept_s < 0:
-            raise ValueError("lead_in_s and tail_kept_s must be >= 0")
+        for name in ("lead_in_s", "tail_kept_s"):
+            seconds = getattr(self, name)
+            if not seconds >= 0:  # NaN too
+                raise ValueError(f"{name} {seconds:g}: must be a number of seconds >= 0")
 
 
 class TeleopSession:

@@ -9,6 +9,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from collector.capture.episode_recorder import RecorderConfig
 from collector.recording import contract
 from collector.recording.arm_motion import ARM_STILL_TOLERANCE_RAD
 from collector.recording.catalog import list_recordings
@@ -267,6 +268,17 @@ def test_cli_sets_the_lead_in_and_the_kept_tail(
                 error
                 == f"avil-collect: error: {option} {seconds}: must be a number of seconds >= 0\n"
             )
+
+
+@pytest.mark.parametrize("seconds", [-0.5, float("nan")])
+@pytest.mark.parametrize("field", ["lead_in_s", "tail_kept_s"])
+def test_session_config_refuses_a_negative_or_nan_time(
+    tmp_path: Path, field: str, seconds: float
+) -> None:
+    with pytest.raises(ValueError, match=f"^{field} {seconds:g}: must be a number of seconds"):
+        SessionConfig(folder=tmp_path, **{field: seconds})
+    with pytest.raises(ValueError, match=r"^lead_in_s .*: must be a number of seconds"):
+        RecorderConfig(tmp_path, "episode", "operator", lead_in_s=seconds)
 
 
 def test_cli_full_detail_draws_the_meshes_as_loaded(tmp_path: Path) -> None:
