@@ -76,11 +76,15 @@ def test_the_tilt_arc_tips_the_cup_and_a_drag_behind_the_robot_is_held_on_the_pa
     controller = server.session.controller
     start = cup_angles(controller.goal_pose[1])
     drag_tilt_arc(page, server, TILT_RAD)
-    wait_for(lambda: server.latency.drag_count >= 3, "tilt updates from the mouse")
+    # The drag's updates arrive one by one, later on a loaded machine: wait for the tip.
+    wait_for(
+        lambda: cup_angles(controller.goal_pose[1]).pitch_rad - start.pitch_rad > 0.5 * TILT_RAD,
+        "the tilt arc to tip the cup",
+    )
+    wait_for(lambda: arm_still(server), "the arm to reach the tilt")
     tilted = cup_angles(controller.goal_pose[1])
     assert 0.5 * TILT_RAD < tilted.pitch_rad - start.pitch_rad < 1.5 * TILT_RAD
     assert abs(tilted.heading_rad - start.heading_rad) < 0.02  # the tilt alone
-    wait_for(lambda: arm_still(server), "the arm to reach the tilt")
 
     drag_move_arrow(page, server, 1, BEHIND_THE_ROBOT_M)
     page.get_by_text("Held at the nearest reachable pose").wait_for(timeout=30_000)
